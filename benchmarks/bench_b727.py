@@ -20,8 +20,8 @@ TARGET_S = 0.3
 
 
 def main() -> None:
-    from flightsim.analysis import sixdof
     from flightsim.cases import load_case
+    from flightsim.models.b727 import study as sixdof
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)

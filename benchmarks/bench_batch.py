@@ -34,9 +34,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from benchmarks._timing import Verdicts
-from flightsim.analysis import glide
-from flightsim.models import glider as model
-from flightsim.runner import Settings
+from flightsim.integrate import Settings
+from flightsim.models.glider import equations as model
+from flightsim.models.glider import study as glide
 
 TOL = 1e-8
 CL_RANGE = (0.3, 1.8)
@@ -124,8 +124,8 @@ def b727_loop(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
 
 
 def b727_batch(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
-    from flightsim.analysis import sixdof
-    from flightsim.models import b727
+    from flightsim.models.b727 import equations as b727
+    from flightsim.models.b727 import study as sixdof
 
     varied = {("initial", "alpha_rad"): alpha, ("initial", "beta_rad"): beta}
     batch = sixdof.fly_batch(

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flightsim.models import b727 as model
+from flightsim.integrate import Settings, Trajectory, simulate
 from flightsim.models import columns
-from flightsim.runner import Settings, Trajectory, simulate
+from flightsim.models.b727 import equations as model
 
 P = model.B727Params()
 BETA0_RAD = 0.1

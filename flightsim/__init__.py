@@ -1,10 +1,18 @@
-"""flightsim — a command-line flight-dynamics toolkit.
+"""flightsim — a flight-dynamics toolkit: a command line and a library.
 
-The package imports nothing heavy at start-up so that ``flightsim --help`` stays fast; import
-the pieces you need, for example::
+The library's front door is :mod:`flightsim.api`: ``flightsim.run(case)`` runs any case (a
+file, a mapping or a loaded case), and ``flightsim.glider()``, ``flightsim.b727()`` and
+``flightsim.tune_pid()`` run the bundled cases as the commands do. Each returns a
+:class:`~flightsim.api.Result`; nothing is written until ``Result.save(folder)``.
 
-    from flightsim.cases import load_case
-    from flightsim.studies import execute
+Importing flightsim costs little (numpy, scipy and matplotlib are imported when a case runs)
+and changes no global state, matplotlib's backend included.
 """
 
 __version__ = "0.1.0"
+
+from flightsim.api import *  # noqa: F403
+from flightsim.api import __all__
+from flightsim.errors import CaseError, FlightsimError, IntegrationError
+
+__all__ = [*__all__, "CaseError", "FlightsimError", "IntegrationError", "__version__"]

@@ -1,7 +1,10 @@
-"""Every figure flightsim draws. Figures are built here and saved by the caller (Agg, no pyplot).
+"""Figures: the drawing primitives every model uses, and the figures of sweeps and dispersions.
 
-The core is :func:`panels`: N stacked axes, each drawing named series with unit labels. The
-model figures below only choose what goes on which panel and what to mark.
+Figures are :class:`matplotlib.figure.Figure` objects built without pyplot and saved by the
+caller, so importing flightsim never touches the user's backend or pyplot's figure list. The
+core is :func:`panels`: N stacked axes, each drawing named series with unit labels; a model's
+own figures (``flightsim/models/<name>/figures.py``) only choose what goes on which panel and
+what to mark. :func:`figures` gives the figures of any study.
 """
 
 from __future__ import annotations
@@ -9,13 +12,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-import matplotlib
-
-matplotlib.use("Agg")
-
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import MultipleLocator
 
 SEA = "#4a90c2"
 LAND = "#8c6d46"
@@ -104,81 +102,6 @@ def panels(
     return figure
 
 
-def glider_time_histories(t, h, x, *, land_distance_ft, events: Sequence[tuple[float, str]], title) -> Figure:
-    """Altitude and range against time, as the source plots them, with the events marked."""
-    rows = [
-        Panel([Series(h, style={"color": "C0"})], "altitude h [ft]", events),
-        Panel(
-            [
-                Series(x, style={"color": "C1"}),
-                Series(
-                    np.full_like(t, land_distance_ft),
-                    "land distance",
-                    style={"color": LAND, "linestyle": ":"},
-                ),
-            ],
-            "range x [ft]",
-            events,
-        ),
-    ]
-    return panels(t, rows, xlabel="time t [s]", title=title)
-
-
-def glider_trajectory(
-    x, h, *, land_distance_ft, h0_ft, points: Sequence[tuple[float, float, str]], title
-) -> Figure:
-    """Altitude against range over the mountain, the sea and the land, with events marked."""
-    figure, (ax,) = figure_with_axes(9.0, 4.4)
-    x_right = max(float(np.max(x)), land_distance_ft) * 1.08
-    ground = 0.04 * h0_ft
-    ax.fill_between([-0.04 * x_right, 0.0], -ground, h0_ft, color=ROCK, label="mountain", step="pre")
-    ax.fill_between([0.0, land_distance_ft], -ground, 0.0, color=SEA, alpha=0.7, label="sea")
-    ax.fill_between([land_distance_ft, x_right], -ground, 0.0, color=LAND, alpha=0.8, label="land")
-    ax.plot(x, h, color="C0", label="glider")
-    for px, ph, text in points:
-        ax.plot(px, ph, "o", color=MARK, markersize=5)
-        ax.annotate(text, (px, ph), textcoords="offset points", xytext=(-6, 8), ha="right", fontsize=8)
-    ax.set_xlim(-0.04 * x_right, x_right)
-    ax.set_ylim(-ground, 1.12 * max(h0_ft, float(np.max(h))))
-    ax.set_xlabel("range x [ft]")
-    ax.set_ylabel("altitude h [ft]")
-    ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8, loc="upper right")
-    ax.set_title(title)
-    return figure
-
-
-def cl_sweep(cl, x_touchdown, *, steady_range, land_distance_ft, best, analytic_cl, reach, title) -> Figure:
-    """Touchdown range against CL: land distance, simulated and analytic optima, reach interval."""
-    figure, (ax,) = figure_with_axes(8.0, 4.8)
-    if reach[0] is not None:
-        ax.axvspan(
-            reach[0],
-            reach[1],
-            color=LAND,
-            alpha=0.15,
-            label=f"reaches land: {reach[0]:.4f} <= CL <= {reach[1]:.4f}",
-        )
-    ax.plot(cl, x_touchdown, color="C0", label="simulated touchdown range")
-    ax.plot(cl, steady_range, color="C2", linestyle="--", linewidth=1.0, label="steady glide h0 CL/CD")
-    ax.axhline(land_distance_ft, color=LAND, linestyle=":", label=f"land at {land_distance_ft:,.0f} ft")
-    best_cl, best_x = best
-    ax.plot(best_cl, best_x, "o", color=MARK, label=f"simulated best CL = {best_cl:.4f} ({best_x:,.1f} ft)")
-    ax.axvline(
-        analytic_cl,
-        color="C2",
-        linestyle="-.",
-        linewidth=1.0,
-        label=f"analytic best glide CL* = {analytic_cl:.4f}",
-    )
-    ax.set_xlabel("lift coefficient CL [-]")
-    ax.set_ylabel("touchdown range x [ft]")
-    ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8, loc="lower center")
-    ax.set_title(title)
-    return figure
-
-
 _UNITS = {
     "ft": "ft",
     "s": "s",
@@ -253,167 +176,57 @@ def state_panel(run, states, group: Sequence[str], *, marks: Sequence[tuple[floa
     by_column = {s.column: s for s in states}
     members = [by_column[c] for c in group]
     if len(members) == 1:
-        return Panel([Series(run[group[0]])], members[0].label, marks)
+        return Panel([Series(run[group[0]])], members[0].axis_label, marks)
     units = {m.unit for m in members}
     if len(units) != 1:  # pragma: no cover - a figure's mistake, not a user's
         raise ValueError(f"one panel, one unit: {group} have {sorted(units)}")
-    series = [Series(run[c], m.meaning) for c, m in zip(group, members, strict=True)]
-    symbols = ", ".join(m.meaning.split()[-1] for m in members)  # "pitch angle theta" -> "theta"
+    series = [Series(run[c], m.label) for c, m in zip(group, members, strict=True)]
+    symbols = ", ".join(m.symbol for m in members)
     return Panel(series, f"{symbols} [{units.pop()}]", marks)
 
 
-def b727_displacements(run, states, *, title: str) -> Figure:
-    """Range, lateral displacement and altitude against time, as the source's figure."""
-    rows = [state_panel(run, states, [c]) for c in ("x_ft", "y_ft", "h_ft")]
-    return panels(run.t, rows, xlabel="time t [s]", title=title)
+def figures(case, study) -> dict:
+    """File name to a function drawing the figure, for every figure of ``study``."""
+    from flightsim import models
+
+    if study.kind == "sweep":
+        return {f"{study.data.shown[0]}_sweep.png": lambda: sweep_figure(case, study)}
+    if study.kind == "dispersion":
+        numeric = [r for r in study.data.shown if study.data.columns[r].dtype != bool]
+        return {"dispersion.png": lambda: dispersion_figure(case, study, numeric)} if numeric else {}
+    return models.get(case.model).figures(case, study)
 
 
-def b727_path(run, states, vertical: str, *, title: str) -> Figure:
-    """``vertical`` (altitude or lateral displacement) against range x, start and end marked."""
-    by_column = {s.column: s for s in states}
-    x, v = run["x_ft"], run[vertical]
-    ends = Series(
-        np.array([v[0], v[-1]]),
-        f"start (t = {run.t[0]:g} s) and end (t = {run.t[-1]:g} s)",
-        x=np.array([x[0], x[-1]]),
-        style={"linestyle": "none", "marker": "o", "color": MARK},
-    )
-    row = Panel([Series(v, "flight path", style={"color": "C0"}), ends], by_column[vertical].label)
-    return panels(x, [row], xlabel=by_column["x_ft"].label, title=title, width=8.5, height=4.6)
-
-
-def b727_attitude(run, states, *, inputs: dict[str, tuple] | None = None, title: str) -> Figure:
-    """Speed, aerodynamic angles, Euler angles and body rates against time, and the active inputs.
-
-    ``inputs`` maps a control's name to its ``(times, values)``, drawn on a panel of their own.
-    """
-    groups = [
-        ("u_ftps",),
-        ("alpha_rad", "beta_rad"),
-        ("theta_rad", "phi_rad", "psi_rad"),
-        ("q_radps", "p_radps", "r_radps"),
-    ]
-    rows = [state_panel(run, states, g) for g in groups]
-    if inputs:
-        units = sorted({"throttle unit" if name == "throttle" else "rad" for name in inputs})
-        series = [Series(v, name, x=t) for name, (t, v) in inputs.items()]
-        rows.append(Panel(series, f"control inputs [{', '.join(units)}]"))
-    return panels(run.t, rows, xlabel="time t [s]", title=title)
-
-
-@dataclass(frozen=True)
-class Response:
-    """One step response on the step-response figure; ``settling`` marks ``(t_s, y(t_s))``."""
-
-    y: np.ndarray
-    label: str
-    style: dict = field(default_factory=dict)
-    settling: tuple[float, float] | None = None
-    unstable: bool = False
-
-
-def step_responses(
-    t: np.ndarray,
-    responses: Sequence[Response],
-    *,
-    command: np.ndarray,
-    final_value: float,
-    overshoot_limit_pct: float,
-    band: float,
-    title: str,
-) -> Figure:
-    """Step responses against the command, with the overshoot limit and the settling band."""
-    series = [Series(command, "command θc (unit step)", style={"color": "black", "linewidth": 0.8})]
-    series += [Series(r.y, r.label, style=r.style) for r in responses]
-    figure = panels(t, [Panel(series, "pitch angle θ [rad]")], xlabel="time t [s]", title=title, width=9.0)
-    ax = figure.axes[0]
-    limit = final_value * (1.0 + overshoot_limit_pct / 100.0)
-    ax.axhline(
-        limit, color=MARK, linestyle="--", linewidth=1.0, label=f"overshoot limit {overshoot_limit_pct:g} %"
-    )
-    ax.axhspan(
-        final_value * (1 - band),
-        final_value * (1 + band),
-        color="C2",
-        alpha=0.15,
-        label=f"settling band ±{100 * band:g} % of the final value",
-    )
-    for r in responses:
-        if r.settling is not None:
-            ax.plot(*r.settling, "o", color=r.style.get("color", "C0"), markersize=5)
-    stable = [r.y for r in responses if not r.unstable] + [command]
-    high = max(float(np.nanmax(y)) for y in stable)
-    low = min(float(np.nanmin(y)) for y in stable)
-    span = max(high, limit) - min(low, 0.0)
-    ax.set_ylim(min(low, 0.0) - 0.05 * span, max(high, limit) + 0.08 * span)
-    ax.set_xlim(t[0], t[-1])
-    ax.legend(fontsize=8, loc="lower right")
-    return figure
-
-
-@dataclass(frozen=True)
-class Loop:
-    """One loop on the Bode figure, with its margins (``None``: no such crossover)."""
-
-    magnitude_db: np.ndarray
-    phase_deg: np.ndarray
-    label: str
-    color: str
-    gain_margin_db: float | None = None
-    phase_crossover_radps: float | None = None
-    phase_margin_deg: float | None = None
-    gain_crossover_radps: float | None = None
-
-
-def bode(w: np.ndarray, loops: Sequence[Loop], *, title: str) -> Figure:
-    """Magnitude and phase of loop transfer functions against frequency, margins marked.
-
-    The gain margin is drawn as a bar from |L| up to 0 dB at the phase crossover, the phase
-    margin as a bar from -180 deg up to the phase at the gain crossover; the legend gives
-    both with their frequencies.
-    """
-
-    def label(loop: Loop) -> str:
-        gm = (
-            "GM inf (no phase crossover)"
-            if loop.gain_margin_db is None
-            else f"GM {loop.gain_margin_db:.1f} dB at {loop.phase_crossover_radps:.3g} rad/s"
+def sweep_figure(case, study) -> Figure:
+    """A swept result against one swept key, or a heat map over a grid of two."""
+    data = study.data
+    (result,) = data.shown
+    keys = list(data.varied)
+    values = np.asarray(data.columns[result], dtype=float)
+    if len(keys) == 1:
+        return sweep_line(
+            data.axes[0],
+            values,
+            xname=keys[0],
+            yname=result,
+            title=f"{case.name}: {result} against {keys[0]}",
         )
-        pm = (
-            "no gain crossover"
-            if loop.phase_margin_deg is None
-            else f"PM {loop.phase_margin_deg:.1f}° at {loop.gain_crossover_radps:.3g} rad/s"
-        )
-        return f"{loop.label}\n{gm}, {pm}"
+    x, y = data.axes
+    return sweep_heatmap(
+        x,
+        y,
+        values.reshape(x.size, y.size),
+        xname=keys[0],
+        yname=keys[1],
+        zname=result,
+        title=f"{case.name}: {result} over {keys[0]} and {keys[1]}",
+    )
 
-    rows = [
-        Panel(
-            [Series(loop.magnitude_db, label(loop), style={"color": loop.color}) for loop in loops],
-            "|L(jω)| [dB]",
-        ),
-        Panel(
-            [Series(loop.phase_deg, style={"color": loop.color}) for loop in loops], "phase of L(jω) [deg]"
-        ),
-    ]
-    figure = panels(w, rows, xlabel="frequency ω [rad/s]", title=title, width=9.0)
-    magnitude_ax, phase_ax = figure.axes
-    magnitude_ax.axhline(0.0, color="black", linewidth=0.8)
-    phase_ax.axhline(-180.0, color="black", linewidth=0.8)
-    for ax in figure.axes:
-        ax.set_xscale("log")
-        ax.set_xlim(w[0], w[-1])
-    for loop in loops:
-        if loop.gain_margin_db is not None:
-            wpc = loop.phase_crossover_radps
-            magnitude_ax.plot([wpc, wpc], [-loop.gain_margin_db, 0.0], color=loop.color, linewidth=3.0)
-            phase_ax.axvline(wpc, color=loop.color, linestyle=":", linewidth=0.9)
-        if loop.phase_margin_deg is not None:
-            wgc = loop.gain_crossover_radps
-            phase = float(np.interp(np.log(wgc), np.log(w), loop.phase_deg))
-            phase_ax.plot([wgc, wgc], [phase - loop.phase_margin_deg, phase], color=loop.color, linewidth=3.0)
-            magnitude_ax.axvline(wgc, color=loop.color, linestyle=":", linewidth=0.9)
-    lowest = min(float(np.min(loop.phase_deg)) for loop in loops)
-    phase_ax.set_ylim(max(lowest, -400.0) - 20.0, None)
-    phase_ax.yaxis.set_major_locator(MultipleLocator(45))
-    magnitude_ax.legend(fontsize=8, loc="lower left")
-    return figure
+
+def dispersion_figure(case, study, numeric) -> Figure:
+    """Histograms of the numeric results of a dispersion."""
+    data = study.data
+    return histograms(
+        {r: np.asarray(data.columns[r], dtype=float) for r in numeric},
+        title=f"{case.name}: {study.results['n_cases']:,} draws of {', '.join(data.varied)}",
+    )

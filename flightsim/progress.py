@@ -1,6 +1,7 @@
 """Progress of long batch runs on stderr.
 
-The command line turns reporting on with :func:`to_stderr`; the runner calls :func:`report`.
+The command line turns reporting on with :func:`to_stderr` and hands the library a
+:func:`callback`; the runner calls it with the share of a batch done.
 Nothing is printed unless stderr is a terminal and the run has lasted :data:`DELAY_S`, and the
 line is cleared when the run ends, so logs and pipes never see it.
 """
@@ -77,3 +78,12 @@ def report(label: str, fraction: float) -> None:
     reporter = _current.get()
     if reporter is not None:
         reporter.update(label, fraction)
+
+
+def callback(label: str):
+    """``progress(fraction)`` for the runner: reports ``label`` to the current reporter, if any."""
+
+    def progress(fraction: float) -> None:
+        report(label, fraction)
+
+    return progress

@@ -1,7 +1,9 @@
 """Input schedules: a control held constant or switched on a timetable (SPEC §1.2).
 
-A schedule is a pure function of time with the times where it switches. In a case file it is
-either a number (held constant) or a mapping with a ``kind``::
+A schedule is a pure function of time with the times where it switches; :class:`Inputs` is
+the base of a model's record of controls, one schedule a field. In a case file a schedule is
+either a number (held constant) or a mapping with a ``kind`` (read by
+:mod:`flightsim.cases.inputs`)::
 
     elevator_rad: 0.01                                                   # constant
     elevator_rad: {kind: step, amplitude: 0.01, start: 1}                # 0, then 0.01 from t = 1 s
@@ -19,13 +21,12 @@ a value across a jump, not even the last stage of a step that ends on it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
-from flightsim.schema import Invalid, Record, build, convert, describe, param, suggest
+from flightsim.schema import Invalid, Record, param
 
 MAX_TABLE_POINTS = 1000
 
@@ -50,24 +51,6 @@ class Schedule(Record):
     def describe(self, unit: str = "") -> str:
         """A few words for the printed answer, e.g. ``doublet +-0.01 rad from 1 s over 2 s``."""
         raise NotImplementedError
-
-    @classmethod
-    def from_yaml(cls, value: object, path: tuple[str, ...]) -> Schedule:
-        if isinstance(value, int | float) and not isinstance(value, bool):
-            return Constant(value=convert(float, value, path))
-        if not isinstance(value, Mapping):
-            raise Invalid(
-                path,
-                f"must be a number (held constant) or a mapping with a `kind` "
-                f"({', '.join(KINDS)}), got {describe(value)}",
-            )
-        if "kind" not in value:
-            raise Invalid(path, f"needs a `kind`: one of {', '.join(KINDS)}")
-        kind = value["kind"]
-        if kind not in KINDS:
-            hint = suggest(kind, KINDS) if isinstance(kind, str) else f"; expected one of {', '.join(KINDS)}"
-            raise Invalid((*path, "kind"), f"is {describe(kind)}, not a schedule kind{hint}")
-        return build(KINDS[kind], {k: v for k, v in value.items() if k != "kind"}, path)
 
     def to_plain(self) -> object:
         fields = {name: getattr(self, name) for name in self.__dataclass_fields__}
@@ -218,3 +201,40 @@ class Table(Schedule):
 
 
 KINDS: dict[str, type[Schedule]] = {k.kind: k for k in (Constant, Step, Pulse, Doublet, Table)}
+
+
+class Inputs(Record):
+    """Base of a model's controls: a frozen record whose every field is a :class:`Schedule`.
+
+    Called with a time (or an array of times) it returns the controls' values in field order;
+    when every control is held constant that tuple is computed once, not on every call.
+    """
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        held = all(isinstance(s, Constant) for s in self.schedules.values())
+        values = tuple(s.value for s in self.schedules.values()) if held else None
+        object.__setattr__(self, "_held", values)
+
+    def __call__(self, t):
+        """Every control at time(s) ``t``, in field order."""
+        if self._held is not None:
+            return self._held
+        return tuple(s(t) for s in self.schedules.values())
+
+    @property
+    def schedules(self) -> dict[str, Schedule]:
+        """Each control's schedule, by field name (the timeseries column of the control)."""
+        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+
+    def history(self, t: np.ndarray) -> dict[str, np.ndarray]:
+        """Each control sampled at the times ``t``, keyed by its name (the timeseries columns)."""
+        return {name: np.broadcast_to(s(t), np.shape(t)) for name, s in self.schedules.items()}
+
+    def switching_times(self) -> tuple[float, ...]:
+        """Every time at which some control switches, sorted."""
+        return tuple(sorted({t for s in self.schedules.values() for t in s.switching_times()}))
+
+    @property
+    def is_zero(self) -> bool:
+        return all(s.is_zero for s in self.schedules.values())

@@ -7,6 +7,11 @@ finite), refuses unknown keys with the nearest valid one as a hint, fills missin
 field's default, and reports the first problem as an :class:`Invalid` carrying the key path.
 Bounds and cross-field checks live on the record itself, so a record built in Python is
 checked exactly like one read from a file.
+
+A type whose YAML form is not a mapping of its fields (a schedule written as a number, a
+polynomial as a list of factors) gets a reader: a function ``reader(cls, value, path)`` registered
+with :func:`reads` by the case-file layer, so that the records themselves stay plain data.
+Case-file types of that layer may instead define ``from_yaml(value, path)`` themselves.
 """
 
 from __future__ import annotations
@@ -16,13 +21,42 @@ import difflib
 import math
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import MISSING, fields
 from typing import Any, Literal, Union, get_args, get_origin
 
 from flightsim.errors import CaseError
 
 _BOUNDS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+
+Reader = Callable[[type, object, tuple[str, ...]], Any]
+READERS: dict[type, Reader] = {}
+"""Readers of the types whose YAML form is not a mapping of their fields (see :func:`reads`)."""
+
+
+def reads(kind: type) -> Callable[[Reader], Reader]:
+    """Register the decorated ``reader(cls, value, path)`` as the way ``kind`` and its subclasses are read.
+
+    ``cls`` is the annotated type being read (``kind`` or a subclass), ``value`` the data read
+    from YAML and ``path`` its key path; the reader returns an instance or raises
+    :class:`Invalid`.
+    """
+
+    def register(reader: Reader) -> Reader:
+        READERS[kind] = reader
+        return reader
+
+    return register
+
+
+def _reader(kind: Any) -> Reader | None:
+    if isinstance(kind, type):
+        for base in kind.__mro__:
+            if base in READERS:
+                return READERS[base]
+        if hasattr(kind, "from_yaml"):
+            return lambda cls, value, path: cls.from_yaml(value, path)
+    return None
 
 
 class Invalid(CaseError):
@@ -31,11 +65,8 @@ class Invalid(CaseError):
     def __init__(self, path: tuple[str, ...] | str, text: str):
         self.path = (path,) if isinstance(path, str) else tuple(path)
         self.text = text
-        super().__init__(f"`{self.key}` {text}" if self.path else text)
-
-    @property
-    def key(self) -> str:
-        return ".".join(self.path)
+        key = ".".join(self.path)
+        super().__init__(f"`{key}` {text}" if self.path else text, key=key or None)
 
     def under(self, *prefix: str) -> Invalid:
         """The same error one level deeper in the tree."""
@@ -147,8 +178,9 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
         if len(errors) == 1:
             raise errors[0]
         raise Invalid(path, f"must be {expected(kind)}, got {describe(value)}")
-    if hasattr(kind, "from_yaml"):
-        return kind.from_yaml(value, path)
+    reader = _reader(kind)
+    if reader is not None:
+        return reader(kind, value, path)
     if origin is Literal:
         choices = get_args(kind)
         if value in choices and type(value) is type(choices[0]):

@@ -24,6 +24,22 @@ def cli(tmp_path, monkeypatch):
     return invoke
 
 
+@pytest.fixture
+def broken_rhs(monkeypatch):
+    """``broken_rhs(model_name, rhs)``: run ``model_name`` with the right-hand side ``rhs`` in this test."""
+    import dataclasses
+
+    from flightsim import models
+
+    def patch(name: str, rhs) -> None:
+        model = models.get(name)
+        monkeypatch.setitem(
+            models._registered, name, dataclasses.replace(model, ode=dataclasses.replace(model.ode, rhs=rhs))
+        )
+
+    return patch
+
+
 def files_under(folder: Path) -> list[str]:
     """Every file below ``folder`` (hidden ones included), relative, sorted."""
     return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())

@@ -19,9 +19,11 @@ from hypothesis import strategies as st
 from scipy.integrate import simpson
 from scipy.optimize import brentq
 
-from flightsim.analysis import lti, pid
-from flightsim.cases import Tuning, case_from_mapping, default_case
-from flightsim.models.autopilot import (
+from flightsim.analysis import lti
+from flightsim.cases import case_from_mapping, default_case
+from flightsim.models.autopilot import pid
+from flightsim.models.autopilot.case import Tuning
+from flightsim.models.autopilot.equations import (
     Gains,
     Plant,
     Polynomial,
@@ -31,8 +33,9 @@ from flightsim.models.autopilot import (
     damping_ratio,
     loop_tf,
 )
+from flightsim.models.linear import STABILITY_MARGIN
 from flightsim.output import json_text
-from flightsim.schema import to_plain
+from flightsim.schema import convert, to_plain
 
 PLANT = Plant()
 SPEC = Specification()
@@ -317,7 +320,7 @@ def test_any_gains_give_a_stable_verdict_or_unstable_with_nulls(kp, ki, kd, n):
     plain = e.to_plain()
     json_text(plain)  # always valid JSON: no NaN, no infinity
     # Stable: every pole left of -1e-9 max(1, |p|max); a pole nearer the axis is marginal.
-    margin = lti.STABILITY_MARGIN * max(1.0, float(np.max(np.abs(e.poles))))
+    margin = STABILITY_MARGIN * max(1.0, float(np.max(np.abs(e.poles))))
     assert plain["stable"] == all(p.real < -margin for p in e.poles)
     if not e.stable:
         assert plain["overshoot_pct"] is None and plain["relative_gap"] is None
@@ -344,8 +347,8 @@ def test_autopilot_case_round_trips_through_plain_data():
 
 
 def test_plant_as_coefficients_or_factors_is_the_same_plant():
-    factored = Polynomial.from_yaml([[1, 10], [1, 2, 5]], ("denominator",))
-    flat = Polynomial.from_yaml([1, 12, 25, 50], ("denominator",))
+    factored = convert(Polynomial, [[1, 10], [1, 2, 5]], ("denominator",))
+    flat = convert(Polynomial, [1, 12, 25, 50], ("denominator",))
     assert factored.coefficients.tolist() == flat.coefficients.tolist()
     assert factored.to_plain() == [[1.0, 10.0], [1.0, 2.0, 5.0]] and flat.to_plain() == [
         1.0,

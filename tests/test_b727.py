@@ -11,14 +11,14 @@ import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flightsim.analysis import modes as modal
-from flightsim.analysis import sixdof
 from flightsim.cases import Simulation
 from flightsim.errors import IntegrationError
-from flightsim.models import b727 as model
-from flightsim.models import per_case
-from flightsim.runner import Settings
-from flightsim.schema import Invalid
+from flightsim.integrate import Settings, per_case
+from flightsim.models.b727 import equations as model
+from flightsim.models.b727 import modes as modal
+from flightsim.models.b727 import study as sixdof
+from flightsim.models.b727 import text as b727_text
+from flightsim.schema import Invalid, convert
 
 P = model.B727Params()
 TRIM = model.trim_state(P)
@@ -68,8 +68,10 @@ def test_rhs_matches_the_equations_written_out_by_hand():
 
 
 def test_rhs_with_every_control():
-    inputs = model.B727Inputs.from_yaml(
-        {"elevator_rad": 0.01, "throttle": 3.0, "aileron_rad": -0.02, "rudder_rad": 0.015}, ("inputs",)
+    inputs = convert(
+        model.B727Inputs,
+        {"elevator_rad": 0.01, "throttle": 3.0, "aileron_rad": -0.02, "rudder_rad": 0.015},
+        ("inputs",),
     )
     expected = by_hand(STATE, de=0.01, dT=3.0, da=-0.02, dr=0.015)
     assert model.rhs(0.0, STATE, P, inputs) == pytest.approx(expected, rel=1e-13, abs=1e-15)
@@ -287,7 +289,7 @@ def test_a_zero_eigenvalue_is_a_neutral_mode_not_a_division_by_zero():
     assert spiral.eigenvalue == 0 and spiral.zeta is None and spiral.wn_radps == 0.0
     entry = spiral.to_plain()
     assert entry["t_half_s"] is None and "t_double_s" not in entry and entry["period_s"] is None
-    assert "neutral" in modal.table([spiral])
+    assert "neutral" in b727_text.table([spiral])
     nothing_lateral = dataclasses.replace(
         P, **{f.name: 0.0 for f in dataclasses.fields(P) if f.name.startswith(("beta_", "p_", "r_"))}
     )

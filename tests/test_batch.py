@@ -8,13 +8,16 @@ import math
 import numpy as np
 import pytest
 
-from flightsim import dopri
-from flightsim.analysis import glide
+from flightsim import models
 from flightsim.errors import IntegrationError
-from flightsim.models import glider as model
-from flightsim.models import per_case, take
-from flightsim.runner import Settings, simulate, simulate_batch
+from flightsim.integrate import Settings, per_case, simulate, simulate_batch, take
+from flightsim.integrate import rk45 as dopri
+from flightsim.models.glider import equations as model
+from flightsim.models.glider import study as glide
+from flightsim.studies import flight
 
+NAMES = models.columns(model.STATES)
+EVENTS = flight.events(models.get("glider").ode)
 P = model.GliderParams()
 Y0 = model.GliderInitial()
 SETTINGS = Settings(3600.0, 0.1)
@@ -23,9 +26,7 @@ SETTINGS = Settings(3600.0, 0.1)
 def glider_batch(cl, y0=None, **kwargs):
     cl = np.asarray(cl, dtype=float)
     y0 = np.repeat(Y0.vector()[:, None], cl.size, axis=1) if y0 is None else y0
-    return simulate_batch(
-        model.rhs, y0, per_case(P, cl=cl), SETTINGS, names=glide.NAMES, events=glide.EVENTS, **kwargs
-    )
+    return simulate_batch(model.rhs, y0, per_case(P, cl=cl), SETTINGS, names=NAMES, events=EVENTS, **kwargs)
 
 
 def single(cl, y0=None, settings=SETTINGS):
@@ -98,8 +99,8 @@ def test_a_failing_case_leaves_the_others_alone():
         np.repeat(Y0.vector()[:, None], 3, axis=1),
         per_case(P, cl=cl),
         SETTINGS,
-        names=glide.NAMES,
-        events=glide.EVENTS,
+        names=NAMES,
+        events=EVENTS,
     )
     assert list(batch.status) == [1, -1, 1]
     assert "not finite" in batch.messages[1]
@@ -154,8 +155,8 @@ def test_other_methods_run_case_by_case():
         np.repeat(Y0.vector()[:, None], 2, axis=1),
         per_case(P, cl=cl),
         settings,
-        names=glide.NAMES,
-        events=glide.EVENTS,
+        names=NAMES,
+        events=EVENTS,
     )
     for i, c in enumerate(cl):
         run = single(c, settings=settings)
@@ -226,8 +227,8 @@ def test_initial_step_is_scipys():
 
 
 def test_b727_batch_with_switching_inputs_matches_single_runs():
-    from flightsim.analysis import sixdof
-    from flightsim.models import b727
+    from flightsim.models.b727 import equations as b727
+    from flightsim.models.b727 import study as sixdof
     from flightsim.schedules import Doublet
 
     params, initial = b727.B727Params(), b727.B727Initial()
@@ -256,8 +257,8 @@ def test_b727_batch_with_switching_inputs_matches_single_runs():
 
 
 def test_b727_batch_of_mirror_cases_is_mirrored():
-    from flightsim.analysis import sixdof
-    from flightsim.models import b727
+    from flightsim.models.b727 import equations as b727
+    from flightsim.models.b727 import study as sixdof
 
     beta = np.array([0.05, -0.05])
     batch = sixdof.fly_batch(

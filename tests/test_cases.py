@@ -6,8 +6,9 @@ import dataclasses
 
 import pytest
 
-from flightsim.cases import GliderCase, Simulation, case_from_mapping, default_case, load_case
+from flightsim.cases import Simulation, case_from_mapping, default_case, load_case
 from flightsim.errors import CaseError
+from flightsim.models.glider.case import GliderCase
 from flightsim.schema import Invalid, to_plain
 
 

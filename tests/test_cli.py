@@ -9,7 +9,6 @@ import sys
 import pytest
 
 from flightsim import __version__
-from flightsim.models import glider as glider_model
 from tests.conftest import CONFIGS, files_under
 
 GLIDER_COLUMNS = "t_s,x_ft,h_ft,vx_ftps,vh_ftps,v_ftps,gamma_rad"
@@ -85,7 +84,7 @@ def test_glider_that_falls_short(cli):
 def test_sweep_from_the_command_line(cli, tmp_path):
     result = cli("glider", "--sweep-cl", "0.4:1.8:0.1")
     assert result.exit_code == 0, result.output
-    out = tmp_path / "out" / "glider"
+    out = tmp_path / "out" / "glider_cl_sweep"  # its own scenario: a single flight's folder is left alone
     assert "range_vs_cl.png" in files_under(out) and "sweep.csv" in files_under(out)
     header = (out / "sweep.csv").read_text().splitlines()[0].split(",")
     assert header[: len(SWEEP_COLUMNS)] == SWEEP_COLUMNS
@@ -178,11 +177,10 @@ def test_usage_errors_exit_2(cli, args, message):
     assert message in result.stderr
 
 
-def test_numerical_failure_exits_3_and_writes_nothing(cli, tmp_path, monkeypatch):
+def test_numerical_failure_exits_3_and_writes_nothing(cli, tmp_path, broken_rhs):
     import numpy as np
 
-    monkeypatch.setattr(glider_model, "rhs", lambda t, y, p: np.full(4, np.nan))
-    monkeypatch.setattr("flightsim.analysis.glide.model.rhs", glider_model.rhs)
+    broken_rhs("glider", lambda t, y, p: np.full(4, np.nan))
     result = cli("glider")
     assert result.exit_code == 3
     assert "numerical failure" in result.stderr and "non-finite" in result.stderr
@@ -242,11 +240,11 @@ def test_run_refuses_two_cases_with_one_name(cli, tmp_path):
     assert result.exit_code == 2 and "'same' is also the name of" in result.stderr
 
 
-def test_run_exit_3_on_numerical_failure(cli, tmp_path, monkeypatch):
+def test_run_exit_3_on_numerical_failure(cli, tmp_path, broken_rhs):
     import numpy as np
 
     write_case(tmp_path, "nan", "  reaches_land: true\n")
-    monkeypatch.setattr("flightsim.analysis.glide.model.rhs", lambda t, y, p: np.full(4, np.nan))
+    broken_rhs("glider", lambda t, y, p: np.full(4, np.nan))
     result = cli("run", tmp_path / "nan.yaml", "--no-plots")
     assert result.exit_code == 3
     assert result.stdout.startswith("ERROR nan:") and "non-finite" in result.stdout

@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from flightsim.models import b727 as model
 from flightsim.models import columns
+from flightsim.models.b727 import equations as model
 from tests.conftest import CONFIGS, files_under
 
 COLUMNS = "t_s,u_ftps,alpha_rad,q_radps,p_radps,r_radps,beta_rad,theta_rad,phi_rad,psi_rad,x_ft,y_ft,h_ft"
@@ -28,7 +28,7 @@ def summary(folder):
 def test_case_a_answers_and_writes_the_contract(cli, tmp_path):
     result = cli("b727", "--alpha0", "0.1")
     assert result.exit_code == 0, result.output
-    out = tmp_path / "out" / "b727"
+    out = tmp_path / "out" / "b727_alpha"  # the scenario: the source's case (a)
     assert "from trim perturbed by alpha_rad = 0.1, no control input, over 10 s" in result.stdout
     assert "8,419.0 ft downrange and on track, at h = 26,292.6 ft (707.4 ft below trim)" in result.stdout
     assert "heading psi = 0.0000 rad" in result.stdout
@@ -65,7 +65,7 @@ def test_case_a_answers_and_writes_the_contract(cli, tmp_path):
 def test_beta0_alone_is_case_b_over_its_1500_s(cli, tmp_path):
     result = cli("b727", "--beta0", "0.1", "--no-plots")
     assert result.exit_code == 0, result.output
-    final = summary(tmp_path / "out" / "b727")["results"]["final"]
+    final = summary(tmp_path / "out" / "b727_beta")["results"]["final"]
     assert final["t_s"] == 1500.0
     assert final["psi_rad"] == pytest.approx(-0.4648, abs=1e-4)
     assert final["y_ft"] == pytest.approx(-492_443, abs=1)
@@ -74,14 +74,14 @@ def test_beta0_alone_is_case_b_over_its_1500_s(cli, tmp_path):
 
 def test_t_final_and_config_keep_their_span(cli, tmp_path):
     assert cli("b727", "--beta0", "0.1", "--t-final", "20", "--no-plots").exit_code == 0
-    assert summary(tmp_path / "out" / "b727")["results"]["final"]["t_s"] == 20.0
+    assert summary(tmp_path / "out" / "b727_beta")["results"]["final"]["t_s"] == 20.0
     result = cli("b727", "--config", CONFIGS / "b727_alpha.yaml", "--beta0", "0.01", "--no-plots")
     assert result.exit_code == 1  # the file's checks are for case (a): a sideslip breaks them
     assert "FAIL  expect `final.y_ft`" in result.stdout
     case = summary(tmp_path / "out" / "b727_alpha")["case"]
     assert case["simulation"]["t_final"] == 10.0 and case["initial"]["beta_rad"] == 0.01
     assert cli("b727", "--beta0", "0.1", "--set", "simulation={t_final: 3}", "--no-plots").exit_code == 0
-    assert summary(tmp_path / "out" / "b727")["results"]["final"]["t_s"] == 3.0
+    assert summary(tmp_path / "out" / "b727_beta")["results"]["final"]["t_s"] == 3.0
 
 
 def test_any_initial_state_and_input_from_the_command_line(cli, tmp_path):
@@ -218,15 +218,25 @@ def test_numerical_failure_exits_3(cli, tmp_path):
 
 
 def test_a_rerun_into_an_existing_folder_replaces_the_earlier_run_whole(cli, tmp_path):
-    out = tmp_path / "out" / "b727"
+    out = tmp_path / "out" / "b727_beta"
     out.mkdir(parents=True)
     (out / "notes.txt").write_text("mine")
-    assert cli("b727", "--alpha0", "0.1").exit_code == 0
+    assert cli("b727", "--beta0", "0.1", "--t-final", "5").exit_code == 0
     result = cli("b727", "--beta0", "0.05", "--t-final", "5", "--no-plots")
     assert result.exit_code == 0
     assert "Removed what the previous run there left: angles_rates_vs_time.png" in result.stdout
     assert files_under(out) == ["notes.txt", "summary.json", "timeseries.csv"]  # not the user's file
     assert summary(out)["case"]["initial"]["beta_rad"] == 0.05
+
+
+def test_default_runs_of_different_scenarios_never_share_a_folder(cli, tmp_path):
+    assert cli("b727", "--alpha0", "0.1").exit_code == 0
+    result = cli("b727", "--beta0", "0.1", "--t-final", "5")
+    assert result.exit_code == 0 and "Removed" not in result.stdout
+    assert "Wrote out/b727_beta/" in result.stdout
+    assert summary(tmp_path / "out" / "b727_alpha")["case"]["initial"]["alpha_rad"] == 0.1  # case (a) kept
+    assert "angles_rates_vs_time.png" in files_under(tmp_path / "out" / "b727_alpha")
+    assert summary(tmp_path / "out" / "b727_beta")["case"]["initial"]["beta_rad"] == 0.1
 
 
 def test_help_lists_the_command_and_its_options(cli):

@@ -8,9 +8,10 @@ import json
 import numpy as np
 import pytest
 
-from flightsim.analysis import ensemble, glide
-from flightsim.models import glider as model
-from flightsim.runner import Settings
+from flightsim.analysis import ensemble
+from flightsim.integrate import Settings
+from flightsim.models.glider import equations as model
+from flightsim.models.glider import study as glide
 from tests.conftest import files_under
 
 SETTINGS = Settings(3600.0, 0.1)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from flightsim.cases.expect import MISSING, Expectations, evaluate, lookup
 from flightsim.errors import CaseError
-from flightsim.expect import MISSING, Expectations, evaluate, lookup
+from flightsim.schema import convert
 
 RESULTS = {
     "reaches_land": True,
@@ -17,7 +18,7 @@ RESULTS = {
 
 
 def judge(spec: dict) -> list[tuple[str, bool]]:
-    return [(o.path, o.passed) for o in evaluate(Expectations.from_yaml(spec, ("expect",)), RESULTS)]
+    return [(o.path, o.passed) for o in evaluate(convert(Expectations, spec, ("expect",)), RESULTS)]
 
 
 @pytest.mark.parametrize(
@@ -44,9 +45,9 @@ def test_verdicts(spec, passed):
 
 
 def test_failure_says_by_how_much():
-    outcome = evaluate(
-        Expectations.from_yaml({"t_touchdown_s": {"value": 515.549, "tol": 0.1}}, ()), RESULTS
-    )[0]
+    outcome = evaluate(convert(Expectations, {"t_touchdown_s": {"value": 515.549, "tol": 0.1}}, ()), RESULTS)[
+        0
+    ]
     assert not outcome.passed
     assert "1.1 from 515.549 (tol 0.1)" in outcome.detail
 
@@ -55,9 +56,9 @@ def test_unknown_path_is_a_case_error_suggesting_the_nearest_result():
     with pytest.raises(
         CaseError, match=r"`expect\.final\.y_ft` names no result; did you mean `final\.x_ft`\?"
     ):
-        evaluate(Expectations.from_yaml({"final.y_ft": 1}, ()), RESULTS)
+        evaluate(convert(Expectations, {"final.y_ft": 1}, ()), RESULTS)
     with pytest.raises(CaseError, match=r"names no result; this case's results include `reaches_land`, "):
-        evaluate(Expectations.from_yaml({"zzz": 1}, ()), RESULTS)
+        evaluate(convert(Expectations, {"zzz": 1}, ()), RESULTS)
 
 
 def test_lookup_by_name_index_and_misses():

@@ -11,10 +11,10 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from flightsim.analysis import glide
 from flightsim.cases import Simulation
-from flightsim.models import glider as model
-from flightsim.models import per_case
+from flightsim.integrate import per_case
+from flightsim.models.glider import equations as model
+from flightsim.models.glider import study as glide
 from flightsim.schema import Invalid
 
 P = model.GliderParams()

@@ -7,8 +7,8 @@ import io
 import numpy as np
 
 from flightsim import progress
-from flightsim.analysis import glide
-from flightsim.runner import Settings
+from flightsim.integrate import Settings
+from flightsim.models.glider import study as glide
 
 
 class Terminal(io.StringIO):
@@ -17,10 +17,15 @@ class Terminal(io.StringIO):
 
 
 def run_sweep():
-    from flightsim.models import glider as model
+    from flightsim.models.glider import equations as model
 
-    glide.fly_many(
-        model.GliderParams(), model.GliderInitial(), Settings(3600.0, 0.1), np.linspace(0.5, 1.5, 50)
+    cl = np.linspace(0.5, 1.5, 50)
+    glide.fly_batch(
+        model.GliderParams(),
+        model.GliderInitial(),
+        Settings(3600.0, 0.1),
+        {("parameters", "cl"): cl},
+        progress=progress.callback("integrating 50 cases"),
     )
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from flightsim.errors import IntegrationError
-from flightsim.runner import Event, Settings, simulate
+from flightsim.integrate import Event, Settings, simulate
 
 G = 32.17
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flightsim.models.b727 import B727Inputs
+from flightsim.models.b727.equations import B727Inputs
 from flightsim.schedules import Constant, Doublet, Pulse, Schedule, Step, Table
-from flightsim.schema import Invalid
+from flightsim.schema import Invalid, convert
 
 PATH = ("inputs", "elevator_rad")
 
@@ -17,7 +17,7 @@ def just_before(t: float) -> float:
 
 
 def parse(value) -> Schedule:
-    return Schedule.from_yaml(value, PATH)
+    return convert(Schedule, value, PATH)
 
 
 def test_a_number_is_a_constant():
@@ -107,7 +107,8 @@ def test_schedules_round_trip_through_plain_data():
 
 
 def test_inputs_collect_every_switching_time_and_sample_their_history():
-    inputs = B727Inputs.from_yaml(
+    inputs = convert(
+        B727Inputs,
         {
             "elevator_rad": {"kind": "doublet", "amplitude": 0.01, "start": 1, "duration": 2},
             "rudder_rad": {"kind": "pulse", "amplitude": 0.02, "start": 2, "duration": 4},
@@ -194,4 +195,4 @@ def test_bad_schedules_name_the_key(value, message):
 )
 def test_unknown_controls_are_refused_with_the_name_to_use(key, message):
     with pytest.raises(Invalid, match=message):
-        B727Inputs.from_yaml({key: 0.1}, ("inputs",))
+        convert(B727Inputs, {key: 0.1}, ("inputs",))

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from flightsim.cases.yamlsafe import MAX_BYTES, parse_yaml, read_yaml
 from flightsim.errors import CaseError
-from flightsim.yamlsafe import MAX_BYTES, parse_yaml, read_yaml
 
 
 @pytest.mark.parametrize(

@@ -32,6 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from flightsim.models.linear import StateSpace
+
 SETTLING_BAND = 0.02
 RISE_LOW, RISE_HIGH = 0.1, 0.9
 #: The response is followed until a bound on ``|y - y_f|`` falls below this fraction of ``|y_f|``.
@@ -39,45 +41,7 @@ SETTLED_FRACTION = 1e-7
 MIN_SAMPLES, MAX_SAMPLES = 1_000, 200_000
 #: Below this final value (in magnitude) overshoot, rise and settling are undefined.
 MIN_FINAL_VALUE = 1e-12
-#: Poles with a real part above ``-STABILITY_MARGIN * max(1, |largest pole|)`` count as unstable.
-STABILITY_MARGIN = 1e-9
 _BLOCK = 32
-
-
-@dataclass(frozen=True)
-class StateSpace:
-    """``x' = a x + b u``, ``y = c x`` (SISO, strictly proper): ``a`` (n, n), ``b`` and ``c`` (n,)."""
-
-    a: np.ndarray
-    b: np.ndarray
-    c: np.ndarray
-
-    @property
-    def order(self) -> int:
-        return self.a.shape[0]
-
-    @property
-    def poles(self) -> np.ndarray:
-        """Eigenvalues of ``a``, sorted by decreasing real part (the least stable first)."""
-        poles = np.linalg.eigvals(self.a)
-        return poles[np.lexsort((-np.abs(poles.imag), -poles.real))]
-
-    def is_stable(self, poles: np.ndarray | None = None) -> bool:
-        poles = self.poles if poles is None else poles
-        scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
-        return bool(poles.size == 0 or np.max(poles.real) < -STABILITY_MARGIN * scale)
-
-    def dc_gain(self) -> float:
-        """``G(0) = -c a^-1 b`` (the final value of the unit-step response when stable)."""
-        return float(-self.c @ np.linalg.solve(self.a, self.b))
-
-    def augmented(self) -> np.ndarray:
-        """``[[a, b], [0, 0]]``: the state ``[x, u]`` with a constant input ``u``."""
-        n = self.order
-        m = np.zeros((n + 1, n + 1))
-        m[:n, :n] = self.a
-        m[:n, n] = self.b
-        return m
 
 
 # Pade coefficients b_0 ... b_13 of degree 13 and the largest 1-norm they serve unscaled

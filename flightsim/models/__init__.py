@@ -1,119 +1,215 @@
-"""Models: pure right-hand sides, their parameter dataclasses, state layouts and events."""
+"""The model registry: every model flightsim runs, each described once by a :class:`Model`.
+
+A model is one unit of data: its name (the ``model:`` of a case file), its case type, and how
+its results are computed, worded and drawn. A model that is a system of ordinary differential
+equations also carries an :class:`Ode`: its states, right-hand side and events, from which
+single flights, sweeps and dispersions are run for every such model alike
+(:mod:`flightsim.studies.flight`).
+
+The bundled models live one per folder (``flightsim/models/glider/``, ``b727/``,
+``autopilot/``), each with a ``MODEL`` in its ``__init__.py``; they are imported on first use.
+Another model plugs in with :func:`register`::
+
+    from flightsim import models
+    models.register(my_model)        # a Model; its cases then run like the bundled ones
+
+This module imports nothing but the standard library, so that reading the registry costs
+nothing at start-up; a model's ``equations`` module imports numpy and the record base
+(:mod:`flightsim.schema`) only.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+BUNDLED = ("glider", "b727", "autopilot")
+"""The models that ship with flightsim, each the folder ``flightsim/models/<name>/``."""
+
+_registered: dict[str, Model] = {}
 
 
 @dataclass(frozen=True)
 class State:
-    """One state of a model: its column name (unit in the name), unit and meaning."""
+    """One state of a model: its column name (unit in the name), unit, label and group.
+
+    ``label`` names the quantity and ends in its symbol (``altitude h``); ``group`` sorts the
+    states into the model's families (``longitudinal``, ``lateral``, ``position`` ...), which
+    the figures and tables use to put related states together.
+    """
 
     column: str
     unit: str
-    meaning: str
+    label: str
+    group: str = ""
 
     @property
-    def label(self) -> str:
+    def symbol(self) -> str:
+        """The symbol that ends the label: ``h`` for ``altitude h``."""
+        return self.label.split()[-1]
+
+    @property
+    def axis_label(self) -> str:
         """Axis label, for example ``altitude h [ft]``."""
-        return f"{self.meaning} [{self.unit}]"
+        return f"{self.label} [{self.unit}]"
 
 
 def columns(states: tuple[State, ...]) -> tuple[str, ...]:
+    """The column names of ``states``, in order."""
     return tuple(s.column for s in states)
 
 
-def per_case(params, **values):
-    """A copy of frozen ``params`` whose named fields hold arrays, one value per case.
+@dataclass(frozen=True)
+class Ode:
+    """A model written as ``dy/dt = rhs(t, y, params)``: what the runner needs, and what it reports.
 
-    Right-hand sides broadcast such fields against states of shape ``(n_states, n_cases)``.
-    Every value is checked by building the scalar record at the smallest and largest value.
-    """
-    import copy
-    import dataclasses
-
-    import numpy as np
-
-    arrays = {name: np.asarray(v, dtype=float) for name, v in values.items()}
-    for name, array in arrays.items():
-        for value in (array.min(), array.max()):
-            dataclasses.replace(params, **{name: float(value)})
-    vector = copy.copy(params)
-    for name, array in arrays.items():
-        object.__setattr__(vector, name, array)
-    return vector
-
-
-def take(params, cases, n_cases: int, squeeze: bool = False):
-    """``params`` for the subset ``cases`` of a batch of ``n_cases``.
-
-    Every field holding an array of one value per case (see :func:`per_case`), in nested records
-    and tuples of records too, is indexed by ``cases``; with ``squeeze`` (a single case) it
-    becomes a plain float.
-    Records without such fields come back unchanged.
-    """
-    import copy
-    import dataclasses
-
-    import numpy as np
-
-    if isinstance(params, np.ndarray) and params.ndim >= 1 and params.shape[0] == n_cases:
-        return float(params[cases][0]) if squeeze else params[cases]
-    if isinstance(params, tuple):
-        parts = tuple(take(part, cases, n_cases, squeeze) for part in params)
-        return params if all(a is b for a, b in zip(parts, params, strict=True)) else parts
-    if not dataclasses.is_dataclass(params) or isinstance(params, type):
-        return params
-    changed = {}
-    for f in dataclasses.fields(params):
-        value = getattr(params, f.name)
-        if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == n_cases:
-            picked = value[cases]
-            changed[f.name] = float(picked[0]) if squeeze else picked
-        elif dataclasses.is_dataclass(value):
-            sub = take(value, cases, n_cases, squeeze)
-            if sub is not value:
-                changed[f.name] = sub
-    if not changed:
-        return params
-    subset = copy.copy(params)
-    for name, value in changed.items():
-        object.__setattr__(subset, name, value)
-    return subset
-
-
-class Variations:
-    """Many cases of one model as arrays: ``(section, field)`` to one value per case.
-
-    ``section`` is ``parameters`` or ``initial`` (a case's sweep or dispersion, resolved). From
-    the nominal parameters and initial record it builds the per-case parameters and the initial
-    states of a batch, and names a case by its values in messages.
+    Attributes
+    ----------
+    states : tuple of State
+        The state vector's layout, in order.
+    rhs : callable
+        ``rhs(t, y, params)``, or ``rhs(t, y, params, inputs)`` for a case with an ``inputs``
+        section (control schedules). Pure and vectorised: ``y`` of shape ``(n_states,)`` or
+        ``(n_states, n_cases)``, fields of ``params`` scalars or arrays of one value per case.
+    events : tuple of callable
+        ``event(t, y, params) -> float``, scipy's way: a zero crossing is an event, and the
+        function's attributes ``terminal`` (bool) and ``direction`` (float) say whether it ends
+        the run and which crossings count. An event with a ``failure`` attribute (a sentence)
+        ends the run as a numerical failure, not as an answer.
+    initial_state : callable
+        ``initial_state(params, initial) -> y0`` from the case's ``parameters`` and ``initial``
+        records (either may hold per-case arrays); by default each state's column of
+        ``initial``.
+    results : callable
+        ``results(trajectory, case) -> dict``: the ``results`` of one flight.
+    batch_results : callable
+        ``batch_results(batch, case) -> {name: array}``: one value per case of a sweep or
+        dispersion (the columns of ``sweep.csv`` and ``dispersion.csv``); by default
+        ``final_<column>`` of every state.
+    timeseries : callable, optional
+        ``timeseries(trajectory, case) -> {column: array}``; by default ``t_s``, every state,
+        then every input.
+    sweep_result : str
+        The per-case result a sweep plots unless the case names one.
+    dispersion_results : tuple of str
+        The per-case results a dispersion summarises unless the case names them.
     """
 
-    def __init__(self, varied):
-        import numpy as np
+    states: tuple[State, ...]
+    rhs: Callable
+    events: tuple[Callable, ...] = ()
+    initial_state: Callable | None = None
+    results: Callable | None = None
+    batch_results: Callable | None = None
+    timeseries: Callable | None = None
+    sweep_result: str | None = None
+    dispersion_results: tuple[str, ...] = ()
 
-        self.arrays = {key: np.asarray(v, dtype=float) for key, v in varied.items()}
-        self.n = next(iter(self.arrays.values())).size
+    @property
+    def columns(self) -> tuple[str, ...]:
+        return columns(self.states)
 
-    def params(self, nominal):
-        """``nominal`` with every varied parameter an array of one value per case."""
-        fields = {name: v for (section, name), v in self.arrays.items() if section == "parameters"}
-        return per_case(nominal, **fields) if fields else nominal
 
-    def initial_states(self, nominal, states, fill=None):
-        """The initial states, shape ``(len(states), n)``: varied where varied, else ``nominal``'s.
+@dataclass(frozen=True)
+class Model:
+    """Everything flightsim knows about one model.
 
-        ``fill(column)`` gives the value for a nominal field that is None (the B727's ``h_ft``).
-        """
-        import numpy as np
+    Attributes
+    ----------
+    name : str
+        The ``model:`` of its case files.
+    title : str
+        How a sentence or a figure names it (``Boeing 727``).
+    case : type
+        Its case type: a frozen record built from a case file (:mod:`flightsim.cases`).
+    words : callable
+        ``words(case, study) -> (answer, line)``: the answer in sentences and in one line,
+        rendered from a study's result (:class:`flightsim.studies.Study`).
+    figures : callable
+        ``figures(case, study) -> {file name: callable returning a matplotlib Figure}``.
+    ode : Ode, optional
+        The equations of an ODE model; its cases run through :mod:`flightsim.studies.flight`.
+    study : callable, optional
+        ``study(case, progress) -> Study`` for a model whose cases are not (only) flights of
+        its ODE, or a study of its own for some cases (the glider's CL sweep); it may return
+        None to leave a case to the flight study.
+    flags : mapping, optional
+        The flags of the model's command (and the keywords of its API function): a flag's
+        name to ``{dotted case key: function of the flag's value}``. A flag left out, None or
+        False sets nothing.
+    scenarios : mapping, optional
+        A flag to the bundled scenario it runs when no case file is given
+        (``flightsim/models/<name>/cases/<scenario>.yaml``); with several, the last wins.
+    """
 
-        rows = []
-        for state in states:
-            value = self.arrays.get(("initial", state.column), getattr(nominal, state.column))
-            rows.append(np.broadcast_to(fill(state.column) if value is None else value, (self.n,)))
-        return np.vstack(rows)
+    name: str
+    title: str
+    case: type
+    words: Callable
+    figures: Callable
+    ode: Ode | None = None
+    study: Callable | None = None
+    flags: Mapping[str, Mapping[str, Callable]] = field(default_factory=dict)
+    scenarios: Mapping[str, str] = field(default_factory=dict)
 
-    def label(self, i: int) -> str:
-        """``the flight with cl = 0.5, h_ft = 1000``: case ``i`` named by its varied values."""
-        return "the flight with " + ", ".join(f"{name} = {v[i]:.10g}" for (_, name), v in self.arrays.items())
+    def overrides(self, values: Mapping[str, object], option: Callable[[str], str]) -> dict:
+        """The dotted keys the flags in ``values`` set, each to ``(value, option(flag))``."""
+        found: dict = {}
+        for name, keys in self.flags.items():
+            value = values.get(name)
+            if value is None or value is False:
+                continue
+            for key, convert in keys.items():
+                found[key] = (convert(value), option(name))
+        return found
+
+    def scenario(self, values: Mapping[str, object]) -> str | None:
+        """The bundled scenario the flags in ``values`` choose, if any."""
+        chosen = [s for flag, s in self.scenarios.items() if values.get(flag) not in (None, False)]
+        return chosen[-1] if chosen else None
+
+
+def register(model: Model) -> Model:
+    """Add ``model`` to the registry (replacing a registered model of that name) and return it.
+
+    Examples
+    --------
+    >>> from flightsim import models
+    >>> sorted(models.names())
+    ['autopilot', 'b727', 'glider']
+    """
+    if not isinstance(model, Model):
+        raise TypeError(f"`model` must be a flightsim.models.Model, got {type(model).__name__}")
+    _registered[model.name] = model
+    return model
+
+
+def unregister(name: str) -> None:
+    """Remove a model added with :func:`register` (bundled models stay)."""
+    _registered.pop(name, None)
+
+
+def names() -> tuple[str, ...]:
+    """The names of every model: the bundled ones, then those registered."""
+    return tuple(dict.fromkeys([*BUNDLED, *_registered]))
+
+
+def get(name: str) -> Model:
+    """The model called ``name``.
+
+    Raises
+    ------
+    KeyError
+        No model has that name.
+    """
+    if name in _registered:
+        return _registered[name]
+    if name in BUNDLED:
+        return register(importlib.import_module(f"flightsim.models.{name}").MODEL)
+    raise KeyError(name)
+
+
+def all_models() -> Mapping[str, Model]:
+    """Every model by name (importing the bundled ones)."""
+    return {name: get(name) for name in names()}

@@ -1,105 +1,146 @@
-"""Running a case end to end: model study, ``expect:`` checks, then every file written at once.
+"""Running a case end to end: the model's study, ``expect:`` checks, then every file written at once.
 
-Each model has a study module with ``run(case) -> Outcome``: the numbers (``results``), the
-tables and figures to write, and the answer in words. :func:`execute` is the same for every
-model and every command, ``flightsim run`` included.
+:func:`study` runs a case and returns a :class:`Study` (numbers, tables, and what the words
+and figures are drawn from); :func:`judge` adds the verdict of the case's ``expect:``
+checks; :func:`execute` does both and writes every file through the one writer. The words
+come from :mod:`flightsim.text` and the figures from :mod:`flightsim.plots`, rendered from
+the study, so nothing here formats a sentence.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from flightsim import __version__
-from flightsim.expect import Outcome as CheckOutcome
-from flightsim.expect import evaluate
-from flightsim.output import Outputs
-from flightsim.schema import to_plain
+from flightsim import models
 
-STUDIES = {
-    "glider": "flightsim.studies.glider",
-    "b727": "flightsim.studies.b727",
-    "autopilot": "flightsim.studies.autopilot",
-}
+Progress = Callable[[float], None]
 
 
 @dataclass
-class Outcome:
-    """What a study returns.
+class Study:
+    """What a study of a case computed.
 
-    ``tables`` maps a CSV file name to its columns; ``figures`` maps a PNG file name to a
-    function building the figure (called only when plots are wanted). ``failures`` are the
-    study's own verdicts against its specification (a tuned autopilot that misses its spec, say):
-    like a failed ``expect:`` check, any of them makes the run exit 1.
+    Attributes
+    ----------
+    kind : str
+        ``flight``, ``sweep`` or ``dispersion`` (every ODE model), or a model's own kind
+        (``cl_sweep``, ``tune``); the text and plot layers render each kind.
+    results : dict
+        ``summary.json``'s ``results``.
+    solver : dict
+        ``summary.json``'s ``solver``: how it was computed.
+    tables : dict
+        CSV file name to its columns (name to a sequence), in order.
+    data : object
+        What the words and figures are drawn from (a trajectory, a batch, a tuning ...).
+    failures : list of str
+        The study's own verdicts against its specification (a tuned autopilot that misses its
+        spec, say): like a failed ``expect:`` check, any of them makes the run exit 1.
     """
 
+    kind: str
     results: dict
     solver: dict
-    answer: str
-    line: str
     tables: dict[str, dict] = field(default_factory=dict)
-    figures: dict[str, Callable[[], object]] = field(default_factory=dict)
+    data: object = None
     failures: list[str] = field(default_factory=list)
+
+
+def study(case, progress: Progress | None = None) -> Study:
+    """Run ``case`` through its model's study; writes nothing.
+
+    ``progress(fraction)`` is told how far a long batch has come.
+    """
+    from flightsim.studies import flight
+
+    model = models.get(case.model)
+    if model.study is not None:
+        found = model.study(case, progress)
+        if found is not None:
+            return found
+    return flight.run(model, case, progress)
 
 
 @dataclass
 class Report:
-    """A finished run: the study's outcome, the verdict of each check, the files written."""
+    """A finished run: the case, its study, the verdict of each check, the files written."""
 
     case: object
-    outcome: Outcome
-    checks: list[CheckOutcome]
-    files: list[Path]
+    study: Study
+    checks: list
+    files: list[Path] = field(default_factory=list)
     removed: list[Path] = field(default_factory=list)
 
     @property
-    def failed(self) -> list[CheckOutcome]:
+    def failed(self) -> list:
         return [c for c in self.checks if not c.passed]
 
     @property
     def exit_code(self) -> int:
-        return 1 if self.failed or self.outcome.failures else 0
+        return 1 if self.failed or self.study.failures else 0
 
 
-def study(model: str):
-    return importlib.import_module(STUDIES[model])
+def judge(case, found: Study) -> Report:
+    """``found`` with the verdicts of ``case``'s ``expect:`` checks."""
+    from flightsim.cases.expect import evaluate
+
+    return Report(case, found, evaluate(case.expect, found.results))
 
 
-def execute(case, out_dir: str | Path, *, plots: bool = True) -> Report:
+def summary(report: Report, files: list[str]) -> dict:
+    """``summary.json``: version, resolved case, results, solver, checks and the files of the run."""
+    from flightsim import __version__
+    from flightsim.schema import to_plain
+
+    return {
+        "flightsim_version": __version__,
+        "case": to_plain(report.case),
+        "results": report.study.results,
+        "solver": report.study.solver,
+        "expect": [c.to_plain() for c in report.checks],
+        "files": [*files, "summary.json"],
+    }
+
+
+def execute(case, out_dir: str | Path, *, plots: bool = True, progress: Progress | None = None) -> Report:
     """Run ``case``, judge its ``expect:`` checks and write every result file into ``out_dir``.
 
     Nothing is written unless everything succeeded: an error in the model, in a check's path or
-    in a figure leaves ``out_dir`` as it was. Files that an earlier run listed in the folder's
-    ``summary.json`` and this run does not write (its plots, on a rerun with ``--no-plots``) are
-    removed once this run's files are in place, so the folder never mixes two runs.
+    in a figure leaves ``out_dir`` as it was.
     """
-    previous = _previous_files(Path(out_dir))
-    outcome = study(case.model).run(case)
-    checks = evaluate(case.expect, outcome.results)
+    return write(judge(case, study(case, progress)), out_dir, plots=plots)
+
+
+def write(report: Report, out_dir: str | Path, *, plots: bool = True) -> Report:
+    """Write ``report``'s tables, figures and ``summary.json`` into ``out_dir``, all or nothing.
+
+    Files that an earlier run listed in the folder's ``summary.json`` and this run does not
+    write (its plots, on a rerun with ``--no-plots``) are removed once this run's files are in
+    place, so the folder never mixes two runs.
+    """
+    from flightsim import plots as drawing
+    from flightsim.output import Outputs
+
+    out_dir = Path(out_dir)
+    previous = _previous_files(out_dir)
     with Outputs(out_dir) as out:
-        for name, table in outcome.tables.items():
+        for name, table in report.study.tables.items():
             out.write_csv(name, table)
         if plots:
-            for name, draw in outcome.figures.items():
+            for name, draw in drawing.figures(report.case, report.study).items():
                 out.write_figure(name, draw())
-        summary = {
-            "flightsim_version": __version__,
-            "case": to_plain(case),
-            "results": outcome.results,
-            "solver": outcome.solver,
-            "expect": [c.to_plain() for c in checks],
-            "files": [*out.names, "summary.json"],
-        }
-        out.write_json("summary.json", summary)
-    removed = []
-    for name in sorted(previous - set(summary["files"])):
-        stale = Path(out_dir) / name
+        written = summary(report, out.names)
+        out.write_json("summary.json", written)
+    report.files = list(out.written)
+    report.removed = []
+    for name in sorted(previous - set(written["files"])):
+        stale = out_dir / name
         if stale.is_file():
             stale.unlink()
-            removed.append(stale)
-    return Report(case, outcome, checks, out.written, removed)
+            report.removed.append(stale)
+    return report
 
 
 def _previous_files(folder: Path) -> set[str]:

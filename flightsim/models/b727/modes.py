@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from flightsim.models import b727 as model
+from flightsim.models.b727 import equations as model
 
 STEP = 1e-30
 NEUTRAL = 1e-12
@@ -105,6 +105,12 @@ class Mode:
     def t_double_s(self) -> float | None:
         """Time to double amplitude ln 2 / Re(lambda) (None if the mode does not grow)."""
         return math.log(2.0) / self.eigenvalue.real if self.eigenvalue.real > 0 else None
+
+    @classmethod
+    def from_plain(cls, entry: dict) -> Mode:
+        """The mode of an entry of ``results.modes``."""
+        eigenvalue = complex(entry["eigenvalue_re"], entry["eigenvalue_im"])
+        return cls(entry["name"], eigenvalue, entry["participation"], entry["group"])
 
     def to_plain(self) -> dict:
         """The entry of ``results.modes`` (SPEC §2.3)."""
@@ -184,24 +190,3 @@ def natural_modes(params: model.B727Params) -> list[Mode]:
             mode = Mode(f"{mode.name}_{seen[mode.name]}", mode.eigenvalue, mode.participation, mode.group)
         named.append(mode)
     return named
-
-
-def table(modes: list[Mode]) -> str:
-    """The modes as a fixed-width text table."""
-    lines = [
-        f"  {'mode':<17}{'eigenvalue [1/s]':>22}{'wn [rad/s]':>12}{'zeta':>9}{'period [s]':>12}"
-        f"{'t_half [s]':>12}",
-    ]
-    for m in modes:
-        value = m.eigenvalue
-        eig = f"{value.real:.5f} +- {value.imag:.5f}j" if m.oscillatory else f"{value.real:.5f}"
-        period = f"{m.period_s:.3f}" if m.period_s is not None else "-"
-        if m.t_double_s is not None:
-            half = f"x2 in {m.t_double_s:.2f}"
-        elif m.t_half_s is not None:
-            half = f"{m.t_half_s:.3f}"
-        else:
-            half = "neutral"
-        zeta = "-" if m.zeta is None else f"{m.zeta:.4f}"
-        lines.append(f"  {m.name:<17}{eig:>22}{m.wn_radps:>12.5f}{zeta:>9}{period:>12}{half:>12}")
-    return "\n".join(lines)

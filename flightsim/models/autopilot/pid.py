@@ -26,7 +26,7 @@ from scipy.optimize import minimize
 from scipy.stats import qmc
 
 from flightsim.analysis import lti
-from flightsim.models.autopilot import Gains, Plant, Specification, closed_loop, loop_tf
+from flightsim.models.autopilot.equations import Gains, Plant, Specification, closed_loop, loop_tf
 
 TUNED = ("kp", "ki", "kd")
 #: Penalty on a violated hard limit, per percentage point, in units of relative gap. The gap

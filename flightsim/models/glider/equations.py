@@ -26,10 +26,10 @@ from flightsim.models import State
 from flightsim.schema import Record, param
 
 STATES = (
-    State("vx_ftps", "ft/s", "horizontal speed Vx"),
-    State("vh_ftps", "ft/s", "vertical speed Vh"),
-    State("h_ft", "ft", "altitude h"),
-    State("x_ft", "ft", "range x"),
+    State("vx_ftps", "ft/s", "horizontal speed Vx", "velocity"),
+    State("vh_ftps", "ft/s", "vertical speed Vh", "velocity"),
+    State("h_ft", "ft", "altitude h", "position"),
+    State("x_ft", "ft", "range x", "position"),
 )
 VX, VH, H, X = range(4)
 
@@ -79,14 +79,22 @@ def rhs(t: float, y: np.ndarray, p: GliderParams) -> np.ndarray:
     return np.array([dvx_dt, dvh_dt, vh, vx])
 
 
-def touchdown(t: float, y: np.ndarray, p: GliderParams) -> float:
-    """Zero where the glider reaches sea level (h = 0), falling."""
-    return y[H]
-
-
 def land_distance(t: float, y: np.ndarray, p: GliderParams) -> float:
     """Zero where the range reaches the land (x = land distance), moving forward."""
     return y[X] - p.land_distance_ft
+
+
+land_distance.terminal = False
+land_distance.direction = 1.0
+
+
+def touchdown(t: float, y: np.ndarray, p: GliderParams) -> float:
+    """Zero where the glider reaches sea level (h = 0), falling: the end of the flight."""
+    return y[H]
+
+
+touchdown.terminal = True
+touchdown.direction = -1.0
 
 
 def speed(y: np.ndarray) -> np.ndarray:

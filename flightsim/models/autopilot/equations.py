@@ -21,8 +21,8 @@ from typing import Literal
 
 import numpy as np
 
-from flightsim.analysis.lti import StateSpace
-from flightsim.schema import Invalid, Record, convert, describe, param
+from flightsim.models.linear import StateSpace
+from flightsim.schema import Invalid, Record, param
 
 MAX_DEGREE = 20
 
@@ -37,26 +37,6 @@ class Polynomial:
 
     factors: tuple[tuple[float, ...], ...]
     factored: bool = False
-
-    @classmethod
-    def from_yaml(cls, value: object, path: tuple[str, ...]) -> Polynomial:
-        if not isinstance(value, list | tuple) or not value:
-            got = "an empty list" if isinstance(value, list | tuple) else describe(value)
-            raise Invalid(path, f"must be a non-empty list of coefficients or of factors, got {got}")
-        factored = all(isinstance(v, list | tuple) for v in value)
-        if not factored and any(isinstance(v, list | tuple) for v in value):
-            raise Invalid(path, "mixes numbers and lists; give coefficients, or a list of factors")
-        raw = value if factored else [value]
-        factors = []
-        for i, factor in enumerate(raw):
-            where = (*path, str(i)) if factored else path
-            if not factor:
-                raise Invalid(where, "must hold at least one coefficient")
-            factors.append(tuple(convert(float, c, (*where, str(j))) for j, c in enumerate(factor)))
-        try:
-            return cls(tuple(factors), factored)
-        except Invalid as err:
-            raise err.under(*path) from None
 
     def __post_init__(self) -> None:
         for i, factor in enumerate(self.factors):

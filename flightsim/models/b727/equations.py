@@ -24,32 +24,29 @@ Controls are perturbations from trim: elevator ``de`` (the source's delta_theta)
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from flightsim.models import State
-from flightsim.schedules import Constant, Schedule
-from flightsim.schema import Invalid, Record, build, describe, param
+from flightsim.schedules import Constant, Inputs, Schedule
+from flightsim.schema import Invalid, Record, param
 
 STATES = (
-    State("u_ftps", "ft/s", "forward-speed perturbation u"),
-    State("alpha_rad", "rad", "angle of attack alpha"),
-    State("q_radps", "rad/s", "pitch rate q"),
-    State("p_radps", "rad/s", "roll rate p"),
-    State("r_radps", "rad/s", "yaw rate r"),
-    State("beta_rad", "rad", "sideslip beta"),
-    State("theta_rad", "rad", "pitch angle theta"),
-    State("phi_rad", "rad", "bank angle phi"),
-    State("psi_rad", "rad", "heading psi"),
-    State("x_ft", "ft", "range x"),
-    State("y_ft", "ft", "lateral displacement y"),
-    State("h_ft", "ft", "altitude h"),
+    State("u_ftps", "ft/s", "forward-speed perturbation u", "longitudinal"),
+    State("alpha_rad", "rad", "angle of attack alpha", "longitudinal"),
+    State("q_radps", "rad/s", "pitch rate q", "longitudinal"),
+    State("p_radps", "rad/s", "roll rate p", "lateral"),
+    State("r_radps", "rad/s", "yaw rate r", "lateral"),
+    State("beta_rad", "rad", "sideslip beta", "lateral"),
+    State("theta_rad", "rad", "pitch angle theta", "longitudinal"),
+    State("phi_rad", "rad", "bank angle phi", "lateral"),
+    State("psi_rad", "rad", "heading psi", "lateral"),
+    State("x_ft", "ft", "range x", "position"),
+    State("y_ft", "ft", "lateral displacement y", "position"),
+    State("h_ft", "ft", "altitude h", "position"),
 )
 U, ALPHA, Q, P, R, BETA, THETA, PHI, PSI, X, Y, H = range(12)
-LONGITUDINAL = (U, ALPHA, Q, THETA)
-LATERAL = (BETA, P, R, PHI, PSI)
 
 ANGLE_LIMIT_RAD = math.radians(85.0)
 """Largest |alpha|, |beta| and |theta| a case may start from (tan and sec grow without bound at 90°)."""
@@ -147,77 +144,25 @@ class B727Initial(Record):
                 )
 
     def vector(self, params: B727Params) -> np.ndarray:
-        """The state as the runner integrates it, shape ``(12,)``."""
-        values = [getattr(self, s.column) for s in STATES]
-        values[H] = params.h0_ft if self.h_ft is None else self.h_ft
-        return np.array(values, dtype=float)
+        """The state as the runner integrates it, shape ``(12,)`` (or ``(12, n)`` for per-case values)."""
+        return np.array(np.broadcast_arrays(*initial_state(params, self)), dtype=float)
 
 
-SOURCE_NAMES = {
-    "delta_theta": "elevator_rad",
-    "dtheta": "elevator_rad",
-    "de": "elevator_rad",
-    "delta_e": "elevator_rad",
-    "delta_t": "throttle",
-    "dt": "throttle",
-    "delta_alpha": "aileron_rad",
-    "da": "aileron_rad",
-    "delta_a": "aileron_rad",
-    "delta_r": "rudder_rad",
-    "dr": "rudder_rad",
-}
+def initial_state(params: B727Params, initial: B727Initial) -> tuple:
+    """Each state's initial value; a null ``h_ft`` starts at the trim altitude ``h0_ft``."""
+    values = [getattr(initial, s.column) for s in STATES]
+    values[H] = params.h0_ft if initial.h_ft is None else initial.h_ft
+    return tuple(values)
 
 
 @dataclass(frozen=True)
-class B727Inputs(Record):
+class B727Inputs(Inputs):
     """The four controls, each a number (held) or a schedule (:mod:`flightsim.schedules`)."""
 
     elevator_rad: Schedule = param(factory=Constant, unit="rad", doc="elevator de (the source's delta_theta)")
     throttle: Schedule = param(factory=Constant, unit="the source's throttle unit", doc="throttle dT")
     aileron_rad: Schedule = param(factory=Constant, unit="rad", doc="aileron da (the source's delta_alpha)")
     rudder_rad: Schedule = param(factory=Constant, unit="rad", doc="rudder dr")
-
-    @classmethod
-    def from_yaml(cls, value: object, path: tuple[str, ...]) -> B727Inputs:
-        if value is None:
-            return cls()
-        if not isinstance(value, Mapping):
-            raise Invalid(path, f"must be a mapping of controls to schedules, got {describe(value)}")
-        for key in value:
-            ours = SOURCE_NAMES.get(str(key).lower())
-            if ours is not None:
-                raise Invalid(
-                    (*path, str(key)), f"is the source's name; flightsim calls this control `{ours}`"
-                )
-        return build(cls, value, path)
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        held = all(isinstance(s, Constant) for s in self.schedules.values())
-        values = tuple(s.value for s in self.schedules.values()) if held else None
-        object.__setattr__(self, "_held", values)  # every control constant: no call per evaluation
-
-    def __call__(self, t):
-        """``(de, dT, da, dr)`` at time(s) ``t``."""
-        if self._held is not None:
-            return self._held
-        return self.elevator_rad(t), self.throttle(t), self.aileron_rad(t), self.rudder_rad(t)
-
-    def history(self, t: np.ndarray) -> dict[str, np.ndarray]:
-        """Each control sampled at the times ``t``, keyed by its name (the timeseries columns)."""
-        return {name: np.broadcast_to(s(t), np.shape(t)) for name, s in self.schedules.items()}
-
-    @property
-    def schedules(self) -> dict[str, Schedule]:
-        return {name: getattr(self, name) for name in self.__dataclass_fields__}
-
-    def switching_times(self) -> tuple[float, ...]:
-        """Every time at which some control switches, sorted."""
-        return tuple(sorted({t for s in self.schedules.values() for t in s.switching_times()}))
-
-    @property
-    def is_zero(self) -> bool:
-        return all(s.is_zero for s in self.schedules.values())
 
 
 NO_INPUTS = B727Inputs()
@@ -323,8 +268,16 @@ def rhs(t: float, y: np.ndarray, params: B727Params, inputs: B727Inputs = NO_INP
 
 
 def euler_singularity(t: float, y: np.ndarray, params: B727Params) -> float:
-    """Zero where |theta| reaches :data:`THETA_STOP_RAD` (a terminal event)."""
+    """Zero where |theta| reaches :data:`THETA_STOP_RAD`: the run stops there, as a failure."""
     return np.cos(y[THETA]) - math.cos(THETA_STOP_RAD)
+
+
+euler_singularity.terminal = True
+euler_singularity.direction = -1.0
+euler_singularity.failure = (
+    f"the pitch angle reached {math.degrees(THETA_STOP_RAD):.0f} deg at t = {{t:.6g}} s, where the Euler "
+    "angles become singular (roll and heading turn about one axis at 90 deg)"
+)
 
 
 def trim_state(params: B727Params) -> np.ndarray:

@@ -1,22 +1,26 @@
-"""The glider's questions: does one flight reach the land, and which CL flies farthest."""
+"""The glider's questions: does one flight reach the land, and which CL flies farthest.
+
+One flight, any sweep and any dispersion are the flight study's (:mod:`flightsim.studies.flight`),
+with the results this module reads off a trajectory or a batch; a sweep of CL alone is the CL
+study here (:func:`sweep_cl`), which refines the best CL and the edges of the CL interval that
+reaches the land beyond the grid.
+"""
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from flightsim.models import Variations, columns
-from flightsim.models import glider as model
-from flightsim.runner import Event, Settings, Trajectory, simulate, simulate_batch
+from flightsim import models
+from flightsim.integrate import BatchTrajectory, Settings, Trajectory
+from flightsim.models.glider import equations as model
+from flightsim.studies import Study, flight
 
-EVENTS = (
-    Event("land_distance", model.land_distance, terminal=False, direction=1.0),
-    Event("touchdown", model.touchdown, terminal=True, direction=-1.0),
-)
-NAMES = columns(model.STATES)
+
+def _model():
+    return models.get("glider")
 
 
 @dataclass(frozen=True)
@@ -50,7 +54,7 @@ def fly(
     p: model.GliderParams, initial: model.GliderInitial, settings: Settings, *, sample: bool = True
 ) -> Trajectory:
     """One flight from ``initial`` until touchdown (or ``settings.t_final``)."""
-    return simulate(model.rhs, initial.vector(), p, settings, names=NAMES, events=EVENTS, sample=sample)
+    return flight.fly(_model(), p, initial, settings, sample=sample)
 
 
 @dataclass(frozen=True)
@@ -64,35 +68,30 @@ class Flights:
     x_final_ft: np.ndarray
     solver: dict
 
+    @classmethod
+    def of(cls, batch: BatchTrajectory) -> Flights:
+        t_land, _ = batch.first("land_distance")
+        t_down, y_down = batch.first("touchdown")
+        return cls(
+            reaches_land=~np.isnan(t_land),
+            t_at_land_distance_s=t_land,
+            t_touchdown_s=t_down,
+            x_touchdown_ft=y_down[model.X],
+            x_final_ft=batch.final[model.X],
+            solver=batch.stats(),
+        )
+
     def columns(self) -> dict[str, np.ndarray]:
         """The per-case results, keyed as the glider's single-run results."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "solver"}
 
 
-def fly_batch(
-    p: model.GliderParams,
-    initial: model.GliderInitial,
-    settings: Settings,
-    varied: Mapping[tuple[str, str], np.ndarray],
-) -> Flights:
+def fly_batch(p, initial, settings: Settings, varied, progress=None) -> Flights:
     """One flight per index of the ``varied`` arrays, ``(section, field)`` to values, as one batch.
 
     ``section`` is ``parameters`` or ``initial``; every case is as accurate as its single flight.
     """
-    cases = Variations(varied)
-    y0 = cases.initial_states(initial, model.STATES)
-    batch = simulate_batch(model.rhs, y0, cases.params(p), settings, names=NAMES, events=EVENTS)
-    batch.raise_failures(lambda i: f"{cases.label(i)} failed")
-    t_land, _ = batch.first("land_distance")
-    t_down, y_down = batch.first("touchdown")
-    return Flights(
-        reaches_land=~np.isnan(t_land),
-        t_at_land_distance_s=t_land,
-        t_touchdown_s=t_down,
-        x_touchdown_ft=y_down[model.X],
-        x_final_ft=batch.final[model.X],
-        solver=batch.stats(),
-    )
+    return Flights.of(flight.fly_batch(_model(), p, initial, settings, varied, progress=progress))
 
 
 def fly_many(
@@ -100,6 +99,29 @@ def fly_many(
 ) -> Flights:
     """One flight per CL of ``cl``, as one batch."""
     return fly_batch(p, initial, settings, {("parameters", "cl"): cl})
+
+
+def results(trajectory: Trajectory, case) -> dict:
+    """The ``results`` of one flight: the events, and the margin over the land distance."""
+    found = dataclasses.asdict(Flight.of(trajectory, case.parameters))
+    x = found["x_touchdown_ft"]
+    found["margin_ft"] = None if x is None else x - case.parameters.land_distance_ft
+    return found
+
+
+def batch_results(batch: BatchTrajectory, case) -> dict[str, np.ndarray]:
+    """The per-case results of a sweep or dispersion, keyed as a single flight's."""
+    return Flights.of(batch).columns()
+
+
+def timeseries(trajectory: Trajectory, case) -> dict:
+    """The columns of timeseries.csv, in the order of SPEC §2.3."""
+    return {
+        "t_s": trajectory.t,
+        **{name: trajectory[name] for name in ("x_ft", "h_ft", "vx_ftps", "vh_ftps")},
+        "v_ftps": model.speed(trajectory.y),
+        "gamma_rad": model.flight_path_angle(trajectory.y),
+    }
 
 
 @dataclass(frozen=True)
@@ -217,4 +239,59 @@ def sweep_cl(
         analytic_best_cl=cl_star,
         analytic_max_glide_ratio=ld_max,
         n_refine_runs=runs,
+    )
+
+
+@dataclass(frozen=True)
+class ClStudy:
+    """What the CL study's words and figure are drawn from."""
+
+    sweep: ClSweep
+    cd: np.ndarray
+    best: Flight
+
+
+def study(case, progress=None) -> Study | None:
+    """The CL study for a sweep of CL alone; any other case is the flight study's (None)."""
+    return cl_study(case) if case.is_cl_sweep else None
+
+
+def cl_study(case) -> Study:
+    """Fly the case's CL grid, refine the best CL and the reach interval, and fly the best CL."""
+    p, initial = case.parameters, case.initial
+    ((_, axis),) = case.sweep.axes
+    result = sweep_cl(p, initial, case.simulation, np.array(axis.values))
+    grid = result.grid
+    cd = p.cd0 + p.k_induced * result.cl**2
+    table = {  # SPEC §2.3's columns first, then the extras
+        "cl": result.cl,
+        "cd": cd,
+        "t_touchdown_s": grid.t_touchdown_s,
+        "x_touchdown_ft": grid.x_touchdown_ft,
+        "reaches_land": grid.reaches_land,
+        "glide_ratio": result.cl / cd,
+        "t_at_land_distance_s": grid.t_at_land_distance_s,
+    }
+    best_run = fly(dataclasses.replace(p, cl=result.best_cl), initial, case.simulation)
+    best = Flight.of(best_run, p)
+    results = {
+        "best_cl": result.best_cl,
+        "best_x_touchdown_ft": best.x_touchdown_ft,
+        "best_t_touchdown_s": best.t_touchdown_s,
+        "best_cl_limited_by_grid": result.best_limited_by_grid,
+        "cl_reach_min": result.cl_reach_min,
+        "cl_reach_max": result.cl_reach_max,
+        "cl_reach_limited_by_grid": result.reach_limited_by_grid,
+        "analytic_best_cl": result.analytic_best_cl,
+        "analytic_max_glide_ratio": result.analytic_max_glide_ratio,
+        "analytic_steady_glide_range_ft": initial.h_ft * result.analytic_max_glide_ratio,
+        "n_cases": int(result.cl.size),
+        "n_refine_runs": result.n_refine_runs,
+    }
+    return Study(
+        kind="cl_sweep",
+        results=results,
+        solver={**grid.solver, "n_refine_runs": result.n_refine_runs},
+        tables={"sweep.csv": table, "timeseries.csv": timeseries(best_run, case)},
+        data=ClStudy(result, cd, best),
     )

@@ -1,4 +1,4 @@
-"""``flightsim run``: many case files, each into its own folder, with an index of them all.
+"""Many case files, each into its own folder, with an index of them all (``flightsim run``).
 
 Every file is validated before any case runs; cases then run one after another or in
 ``jobs`` worker processes, and their lines come back in the order the files were given.
@@ -14,6 +14,7 @@ from pathlib import Path
 
 from flightsim.cases import Case, load_case
 from flightsim.errors import CaseError, IntegrationError
+from flightsim.integrate import pool
 from flightsim.output import atomic_write, json_text
 
 STATUS_EXIT = {"passed": 0, "failed": 1, "invalid": 2, "error": 3}
@@ -56,12 +57,12 @@ def case_files(paths: Sequence[str | Path]) -> list[Path]:
         if path.is_dir():
             found = sorted(path.glob("*.yaml"))
             if not found:
-                raise CaseError(f"{path}: the folder holds no *.yaml case files.")
+                raise CaseError("the folder holds no *.yaml case files", file=str(path))
             files += found
         elif path.exists():
             files.append(path)
         else:
-            raise CaseError(f"{path}: no such file or folder.")
+            raise CaseError("no such file or folder", file=str(path))
     return list(dict.fromkeys(files))
 
 
@@ -72,8 +73,10 @@ def load_all(files: Sequence[Path]) -> list[tuple[Path, Case]]:
     for path, case in loaded:
         if case.name in seen:
             raise CaseError(
-                f"{path}: `name` {case.name!r} is also the name of {seen[case.name]}; "
-                "each case needs its own output folder."
+                f"`name` {case.name!r} is also the name of {seen[case.name]}; "
+                "each case needs its own output folder",
+                key="name",
+                file=str(path),
             )
         seen[case.name] = path
     return loaded
@@ -81,6 +84,7 @@ def load_all(files: Sequence[Path]) -> list[tuple[Path, Case]]:
 
 def run_one(path: Path, case: Case, out_root: Path, plots: bool) -> CaseResult:
     """Run one case of a batch; turn its failures into a result instead of an exception."""
+    from flightsim import text
     from flightsim.studies import execute
 
     out_dir = out_root / case.name
@@ -90,13 +94,13 @@ def run_one(path: Path, case: Case, out_root: Path, plots: bool) -> CaseResult:
         report = execute(case, out_dir, plots=plots)
     except CaseError as err:
         result.status = "invalid"
-        result.error = result.line = f"{path}: {err}"
+        result.error = result.line = str(err.located(file=str(path)))
     except IntegrationError as err:
         result.status, result.error, result.line = "error", str(err), str(err)
     else:
-        result.line = report.outcome.line
+        result.line = text.line(case, report.study)
         result.checks = [c.to_plain() for c in report.checks]
-        result.failures = list(report.outcome.failures)
+        result.failures = list(report.study.failures)
         result.status = "failed" if report.exit_code else "passed"
     result.wall_time_s = time.perf_counter() - started
     return result
@@ -111,8 +115,8 @@ def run_all(
         for a in args:
             yield run_one(*a)
         return
-    with ProcessPoolExecutor(max_workers=min(jobs, len(args))) as pool:
-        yield from pool.map(run_one, *zip(*args, strict=True))
+    with ProcessPoolExecutor(max_workers=min(jobs, len(args)), mp_context=pool.context()) as executor:
+        yield from executor.map(run_one, *zip(*args, strict=True))
 
 
 def write_index(out_root: Path, results: Sequence[CaseResult]) -> Path:

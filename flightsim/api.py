@@ -1,0 +1,293 @@
+"""The Python API: run a case, or a bundled case as the commands do, and get a :class:`Result`.
+
+Nothing here writes a file until :meth:`Result.save` is called, prints, or touches
+matplotlib's backend: figures are built without pyplot, so they show in a notebook (with
+``%matplotlib inline`` or any other backend) and in scripts alike.
+
+Examples
+--------
+>>> import flightsim
+>>> result = flightsim.glider(cl=0.9)
+>>> result.results["reaches_land"]
+True
+>>> round(result.results["t_touchdown_s"], 3)
+514.445
+>>> sorted(result.timeseries)[:3]
+['gamma_rad', 'h_ft', 't_s']
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+__all__ = ["Result", "b727", "glider", "load", "run", "tune_pid"]
+
+
+class Result:
+    """The outcome of one case: its numbers, tables, verdict and figures.
+
+    Made by :func:`run` (and the functions of the bundled cases); nothing is written until
+    :meth:`save`.
+
+    Attributes
+    ----------
+    case : flightsim.cases.Case
+        The case, validated and with every default filled in.
+    study : flightsim.studies.Study
+        What the model's study computed (its ``data`` is what the figures are drawn from).
+    """
+
+    def __init__(self, report):
+        self._report = report
+        self.case = report.case
+        self.study = report.study
+
+    @property
+    def results(self) -> dict:
+        """The numbers of the run: ``summary.json``'s ``results``."""
+        return self.study.results
+
+    @property
+    def solver(self) -> dict:
+        """How the numbers were computed: ``summary.json``'s ``solver``."""
+        return self.study.solver
+
+    @property
+    def tables(self) -> dict[str, dict]:
+        """Every CSV file of the run, by file name: column name to numpy array."""
+        import numpy as np
+
+        return {
+            name: {k: np.asarray(v) for k, v in table.items()} for name, table in self.study.tables.items()
+        }
+
+    @property
+    def timeseries(self) -> dict | None:
+        """The columns of ``timeseries.csv`` (column name to numpy array); None if the run has none."""
+        return self.tables.get("timeseries.csv")
+
+    @property
+    def checks(self) -> list[dict]:
+        """The verdict of each ``expect:`` check: ``{path, passed, detail}``."""
+        return [c.to_plain() for c in self._report.checks]
+
+    @property
+    def passed(self) -> bool | None:
+        """The ``expect:`` verdict: True when every check passed, None when the case has none.
+
+        A study's own failure (tuned gains that miss their specification) counts as a failed
+        check, as it does for the command's exit code.
+        """
+        if not self._report.checks and not self.study.failures:
+            return None
+        return self._report.exit_code == 0
+
+    @property
+    def answer(self) -> str:
+        """The answer in words, as the command prints it."""
+        from flightsim import text
+
+        return text.answer(self.case, self.study)
+
+    @property
+    def summary(self) -> dict:
+        """The whole of ``summary.json`` as :meth:`save` writes it (with plots)."""
+        from flightsim import plots, studies
+
+        return studies.summary(self._report, [*self.study.tables, *plots.figures(self.case, self.study)])
+
+    def figures(self) -> dict:
+        """Every figure of the run, by name (its file name without ``.png``): matplotlib Figures."""
+        from flightsim import plots
+
+        return {
+            name.removesuffix(".png"): draw() for name, draw in plots.figures(self.case, self.study).items()
+        }
+
+    def save(self, folder: str | os.PathLike, *, plots: bool = True) -> list[Path]:
+        """Write exactly the files the command writes into ``folder``, atomically; return their paths."""
+        from flightsim import studies
+
+        return studies.write(self._report, folder, plots=plots).files
+
+    def __repr__(self) -> str:
+        from flightsim import text
+
+        verdict = "" if self.passed is None else (", passed" if self.passed else ", FAILED")
+        return f"<flightsim.Result {self.case.name!r}: {text.line(self.case, self.study)}{verdict}>"
+
+
+Progress = Callable[[float], None]
+
+
+def load(case, overrides: Mapping | None = None):
+    """A validated case from a path, a mapping with a case file's shape, or a case.
+
+    ``overrides`` maps dotted keys to values set on top (an error names the key).
+
+    Raises
+    ------
+    flightsim.errors.CaseError
+        The case is invalid; the message names the file, the key and what was expected.
+    """
+    from flightsim.cases import Case, case_from_mapping, load_case
+
+    given = {key: (value, key) for key, value in (overrides or {}).items()}
+    if isinstance(case, str | os.PathLike):
+        return load_case(case, given)
+    if isinstance(case, Mapping):
+        return case_from_mapping(case, None, given)
+    if isinstance(case, Case):
+        if given:
+            raise TypeError("`overrides` go with a path or a mapping; change a Case with dataclasses.replace")
+        return case
+    raise TypeError(f"`case` must be a path, a mapping or a flightsim Case, got {type(case).__name__}")
+
+
+def run(case, *, progress: Progress | None = None) -> Result:
+    """Run a case and return its :class:`Result`; writes nothing.
+
+    Parameters
+    ----------
+    case : str, os.PathLike, mapping or Case
+        A case file's path, a mapping with a case file's shape (``{"model": "glider", ...}``),
+        or a loaded case (:func:`load`).
+    progress : callable, optional
+        ``progress(fraction)``, told now and then how far a long batch has come.
+
+    Returns
+    -------
+    Result
+
+    Raises
+    ------
+    flightsim.errors.CaseError
+        The case is invalid (or an ``expect:`` path names no result).
+    flightsim.errors.IntegrationError
+        The integration failed.
+
+    Examples
+    --------
+    >>> import flightsim
+    >>> result = flightsim.run({"model": "glider", "parameters": {"cl": 0.6}})
+    >>> result.results["reaches_land"], round(result.results["x_touchdown_ft"], 1)
+    (True, 22973.4)
+    >>> result.passed is None
+    True
+    """
+    from flightsim import studies
+
+    case = load(case)
+    return Result(studies.judge(case, studies.study(case, progress)))
+
+
+def _bundled(model: str, flags: dict, set: Mapping | None, keys: dict, progress) -> Result:
+    """A model's bundled case, as its command runs it: the flags by the model's table, then keys."""
+    from flightsim import models
+    from flightsim.cases import bundled_case, default_case
+
+    spec = models.get(model)
+    given = {key: (value, key) for key, value in (set or {}).items()}
+    for name, value in keys.items():
+        dotted = name.replace("__", ".")
+        if dotted in given:
+            raise TypeError(f"`{dotted}` is given twice, as `set` and as the keyword {name}")
+        given[dotted] = (value, name)
+    for key, (value, option) in spec.overrides(flags, str).items():
+        if key in given:
+            raise TypeError(f"{option} and {given[key][1]} both set `{key}`; give one of them")
+        given[key] = (value, option)
+    scenario = spec.scenario(flags)
+    case = default_case(model, given) if scenario is None else bundled_case(model, scenario, given)
+    return run(case, progress=progress)
+
+
+def glider(
+    cl: float | None = None,
+    sweep_cl: tuple[float, float, float] | None = None,
+    *,
+    set: Mapping | None = None,
+    progress: Progress | None = None,
+    **keys,
+) -> Result:
+    """The glider from the mountain top, as ``flightsim glider`` runs it.
+
+    Parameters
+    ----------
+    cl : float, optional
+        Lift coefficient of one flight [default: the source's 0.9].
+    sweep_cl : (start, stop, step), optional
+        Sweep CL instead (stop included): the best CL and the CL interval that reaches land.
+    set : mapping, optional
+        Dotted case keys to values, ``{"simulation.rtol": 1e-10}``.
+    progress : callable, optional
+        ``progress(fraction)`` for long sweeps.
+    **keys
+        Dotted case keys with ``.`` written ``__``: ``initial__h_ft=2500``.
+
+    Examples
+    --------
+    >>> import flightsim
+    >>> round(flightsim.glider(initial__h_ft=2500).results["x_touchdown_ft"], 1)
+    30911.7
+    >>> sweep = flightsim.glider(sweep_cl=(0.8, 1.0, 0.05))
+    >>> round(sweep.results["best_cl"], 4)
+    0.8797
+    """
+    if cl is not None and sweep_cl is not None:
+        raise TypeError("`cl` and `sweep_cl` exclude each other: one flight, or a sweep")
+    axis = None if sweep_cl is None else dict(zip(("start", "stop", "step"), sweep_cl, strict=True))
+    return _bundled("glider", {"cl": cl, "sweep_cl": axis}, set, keys, progress)
+
+
+def b727(
+    alpha0: float | None = None,
+    beta0: float | None = None,
+    t_final: float | None = None,
+    *,
+    set: Mapping | None = None,
+    progress: Progress | None = None,
+    **keys,
+) -> Result:
+    """The Boeing 727 from a perturbed trim, as ``flightsim b727`` runs it.
+
+    ``alpha0`` runs the source's case (a) over 10 s, ``beta0`` its case (b) over 1500 s
+    (unless ``t_final`` says otherwise); ``set`` and ``keys`` as for :func:`glider`
+    (``inputs__rudder_rad={"kind": "doublet", "amplitude": 0.02, "start": 1, "duration": 2}``).
+
+    Examples
+    --------
+    >>> import flightsim
+    >>> b = flightsim.b727(beta0=0.1)
+    >>> round(b.results["final"]["y_ft"])
+    -492443
+    >>> [m["name"] for m in b.results["modes"]][:2]
+    ['short_period', 'phugoid']
+    """
+    return _bundled("b727", {"alpha0": alpha0, "beta0": beta0, "t_final": t_final}, set, keys, progress)
+
+
+def tune_pid(
+    gains: tuple[float, float, float] | None = None,
+    tune: bool = True,
+    *,
+    set: Mapping | None = None,
+    progress: Progress | None = None,
+    **keys,
+) -> Result:
+    """Tune the pitch autopilot's PID gains, as ``flightsim tune-pid`` does.
+
+    ``gains`` are the starting ``(kp, ki, kd)`` [default: the source's 50, 10, 5]; with
+    ``tune=False`` they are only evaluated against the specification.
+
+    Examples
+    --------
+    >>> import flightsim
+    >>> r = flightsim.tune_pid(tune=False)
+    >>> r.results["meets_spec"], round(r.results["initial"]["overshoot_pct"], 3)
+    (False, 17.072)
+    """
+    triple = None if gains is None else dict(zip(("kp", "ki", "kd"), gains, strict=True))
+    return _bundled("autopilot", {"gains": triple, "no_tune": not tune}, set, keys, progress)

@@ -1,0 +1,299 @@
+"""The ``sweep:`` and ``dispersion:`` blocks of a case file, and what a flight case does with them.
+
+A sweep runs every combination of one or two keys' values (:class:`Sweep`, each key an
+:class:`Axis`); a dispersion draws ``n`` seeded random values of one or more keys
+(:class:`Dispersion`, each key a :class:`Distribution`). Swept and dispersed keys name float
+fields of the case's ``parameters`` or ``initial`` (:meth:`FlightCase.resolve`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import ClassVar, Literal
+
+from flightsim.schema import Invalid, Record, build, convert, describe, param, suggest, to_plain
+
+MAX_SWEEP_CASES = 100_000
+"""Cases a sweep or dispersion may run."""
+
+
+@dataclass(frozen=True)
+class Axis:
+    """Values one swept key takes: ``{start, stop, step}`` (stop included) or a list."""
+
+    values: tuple[float, ...]
+    start: float | None = None
+    stop: float | None = None
+    step: float | None = None
+
+    @classmethod
+    def from_yaml(cls, value: object, path: tuple[str, ...]) -> Axis:
+        if isinstance(value, list):
+            return cls(convert(tuple[float, ...], value, path))
+        if isinstance(value, Mapping) and set(value) == {"values"}:
+            return cls(convert(tuple[float, ...], value["values"], (*path, "values")))
+        if not isinstance(value, Mapping) or set(value) != {"start", "stop", "step"}:
+            raise Invalid(path, f"must be {{start, stop, step}} or a list of values, got {describe(value)}")
+        start, stop, step = (convert(float, value[k], (*path, k)) for k in ("start", "stop", "step"))
+        return cls.from_range(start, stop, step, path)
+
+    @classmethod
+    def from_range(cls, start: float, stop: float, step: float, path: tuple[str, ...] = ()) -> Axis:
+        if step <= 0:
+            raise Invalid((*path, "step"), f"must be > 0, got {step:g}")
+        if stop < start:
+            raise Invalid((*path, "stop"), f"must be >= start ({start:g}), got {stop:g}")
+        count = math.floor((stop - start) / step + 1e-9) + 1
+        if count > MAX_SWEEP_CASES:
+            raise Invalid((*path, "step"), f"gives {count:,} cases; at most {MAX_SWEEP_CASES:,} are run")
+        values = tuple(start + i * step for i in range(count))
+        return cls(values, start, stop, step)
+
+    def __post_init__(self) -> None:
+        if not self.values:
+            raise Invalid("values", "must hold at least one value")
+        if len(self.values) > MAX_SWEEP_CASES:
+            raise Invalid("values", f"holds {len(self.values):,} values; at most {MAX_SWEEP_CASES:,}")
+
+    def to_plain(self) -> object:
+        if self.step is not None:
+            return {"start": self.start, "stop": self.stop, "step": self.step}
+        return list(self.values)
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """The ``sweep:`` block: one or two swept keys (a grid), and the result to plot.
+
+    A key is a dotted path (``parameters.cl``, ``initial.h_ft``) or a bare name found in
+    ``parameters`` or ``initial``; ``result`` (reserved) names the result plotted against them.
+    """
+
+    axes: tuple[tuple[str, Axis], ...]
+    result: str | None = None
+
+    @classmethod
+    def from_yaml(cls, value: object, path: tuple[str, ...]) -> Sweep:
+        if not isinstance(value, Mapping) or not value:
+            raise Invalid(path, f"must map a parameter to the values it takes, got {describe(value)}")
+        result = convert(str | None, value.get("result"), (*path, "result"))
+        axes = tuple((str(k), Axis.from_yaml(v, (*path, str(k)))) for k, v in value.items() if k != "result")
+        if not 1 <= len(axes) <= 2:
+            raise Invalid(path, f"sweeps one key or a grid of two, got {len(axes)}")
+        count = math.prod(len(axis.values) for _, axis in axes)
+        if count > MAX_SWEEP_CASES:
+            raise Invalid(path, f"gives {count:,} cases; at most {MAX_SWEEP_CASES:,} are run")
+        return cls(axes, result)
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(key for key, _ in self.axes)
+
+    def grid(self) -> dict[str, object]:
+        """Every combination of the axes' values, flattened (the first key varies slowest)."""
+        import numpy as np
+
+        mesh = np.meshgrid(*(np.asarray(axis.values) for _, axis in self.axes), indexing="ij")
+        return {key: m.ravel() for (key, _), m in zip(self.axes, mesh, strict=True)}
+
+    def to_plain(self) -> object:
+        plain = {key: axis.to_plain() for key, axis in self.axes}
+        return plain if self.result is None else {**plain, "result": self.result}
+
+
+@dataclass(frozen=True)
+class Distribution(Record):
+    """How one dispersed key is drawn: ``{dist: normal, mean, std}`` or ``{dist: uniform, low, high}``."""
+
+    dist: Literal["normal", "uniform"]
+    mean: float | None = None
+    std: float | None = param(None, ge=0.0)
+    low: float | None = None
+    high: float | None = None
+
+    def check(self) -> None:
+        needs = {"normal": ("mean", "std"), "uniform": ("low", "high")}[self.dist]
+        other = {"normal": ("low", "high"), "uniform": ("mean", "std")}[self.dist]
+        for key in needs:
+            if getattr(self, key) is None:
+                raise Invalid(
+                    key, f"is missing; a {self.dist} distribution needs `{needs[0]}` and `{needs[1]}`"
+                )
+        for key in other:
+            if getattr(self, key) is not None:
+                raise Invalid(
+                    key, f"does not belong to a {self.dist} distribution (it takes {' and '.join(needs)})"
+                )
+        if self.dist == "uniform" and not self.low < self.high:
+            raise Invalid("high", f"must be > low ({self.low:g}), got {self.high:g}")
+
+    def draw(self, rng, n: int):
+        if self.dist == "normal":
+            return rng.normal(self.mean, self.std, n)
+        return rng.uniform(self.low, self.high, n)
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """The ``dispersion:`` block: ``n`` seeded random draws of one or more keys (Monte Carlo).
+
+    Reserved keys: ``n`` (draws), ``seed`` (same seed, same draws), ``results`` (the results
+    whose percentiles are reported; the model's main ones by default). Every other key is a
+    dispersed key, as in ``sweep:``, mapped to its :class:`Distribution`.
+    """
+
+    n: int
+    seed: int
+    axes: tuple[tuple[str, Distribution], ...]
+    results: tuple[str, ...] | None = None
+
+    @classmethod
+    def from_yaml(cls, value: object, path: tuple[str, ...]) -> Dispersion:
+        if not isinstance(value, Mapping):
+            raise Invalid(path, f"must be a mapping of `n`, `seed` and dispersed keys, got {describe(value)}")
+        if "n" not in value:
+            raise Invalid((*path, "n"), "is missing: how many draws?")
+        n = convert(int, value["n"], (*path, "n"))
+        if not 1 <= n <= MAX_SWEEP_CASES:
+            raise Invalid((*path, "n"), f"must be between 1 and {MAX_SWEEP_CASES:,}, got {n}")
+        seed = convert(int, value.get("seed", 0), (*path, "seed"))
+        if seed < 0:
+            raise Invalid((*path, "seed"), f"must be >= 0, got {seed}")
+        results = convert(tuple[str, ...] | None, value.get("results"), (*path, "results"))
+        axes = tuple(
+            (str(k), build(Distribution, v, (*path, str(k))))
+            for k, v in value.items()
+            if k not in ("n", "seed", "results")
+        )
+        if not axes:
+            raise Invalid(
+                path,
+                "disperses nothing; add a key such as `parameters.cl: {dist: normal, mean: 0.9, std: 0.02}`",
+            )
+        return cls(n, seed, axes, results)
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(key for key, _ in self.axes)
+
+    def draws(self) -> dict[str, object]:
+        """The draws of every key, in the order of the keys (reproducible for a given seed)."""
+        import numpy as np
+
+        rng = np.random.default_rng(self.seed)
+        return {key: dist.draw(rng, self.n) for key, dist in self.axes}
+
+    def to_plain(self) -> object:
+        plain = {"n": self.n, "seed": self.seed, **{k: to_plain(d) for k, d in self.axes}}
+        return plain if self.results is None else {**plain, "results": list(self.results)}
+
+
+class FlightCase:
+    """Mixin of the case types of ODE models: one flight, or a sweep or dispersion of flights.
+
+    A subclass is a frozen :class:`~flightsim.cases.Case` that declares ``parameters``,
+    ``initial``, ``sweep``, ``dispersion``, ``simulation`` and ``expect`` (and ``inputs`` if the
+    model has controls) and calls :meth:`check_ensembles` from its ``check``. Swept and
+    dispersed keys name float fields of ``parameters`` or ``initial``; ``ENSEMBLE_RESULTS``
+    lists the results a batch of the model reports per case.
+    """
+
+    VARIED_SECTIONS: ClassVar[tuple[str, ...]] = ("parameters", "initial")
+    ENSEMBLE_RESULTS: ClassVar[tuple[str, ...]] = ()
+
+    def resolve(self, key: str, where: tuple[str, ...]) -> tuple[str, str]:
+        """``(section, field)`` of a swept or dispersed key (``cl``, ``parameters.cl``, ...)."""
+        parts = key.split(".")
+        floats = {
+            section: [
+                f.name
+                for f in dataclasses.fields(getattr(self, section))
+                if f.type in ("float", float, "float | None")
+            ]
+            for section in self.VARIED_SECTIONS
+        }
+        if len(parts) == 2 and parts[0] in floats and parts[1] in floats[parts[0]]:
+            return parts[0], parts[1]
+        if len(parts) == 1:
+            for section, names in floats.items():
+                if key in names:
+                    return section, key
+        full = {n: f"{s}.{n}" for s, names in reversed(floats.items()) for n in names}
+        close = difflib.get_close_matches(parts[-1], list(full), n=1, cutoff=0.6)
+        hint = f"; did you mean `{full[close[0]]}`?" if close else suggest(key, full.values())
+        raise Invalid(where, f"is not a number of {' or '.join(self.VARIED_SECTIONS)}{hint}")
+
+    def with_values(self, changes: Mapping[tuple[str, str], float]) -> FlightCase:
+        """This case with single values changed (and checked), its sweep and dispersion dropped."""
+        sections: dict[str, dict[str, float]] = {}
+        for (section, name), value in changes.items():
+            sections.setdefault(section, {})[name] = float(value)
+        replaced = {}
+        for section, fields in sections.items():
+            try:
+                replaced[section] = dataclasses.replace(getattr(self, section), **fields)
+            except Invalid as err:
+                raise err.under(section) from None
+        return dataclasses.replace(self, sweep=None, dispersion=None, **replaced)
+
+    def variations(self) -> dict[tuple[str, str], object]:
+        """``(section, field)`` to the array of its values, one per case of the sweep or dispersion."""
+        block = self.sweep or self.dispersion
+        values = block.grid() if isinstance(block, Sweep) else block.draws()
+        name = "sweep" if isinstance(block, Sweep) else "dispersion"
+        return {self.resolve(key, (name, key)): v for key, v in values.items()}
+
+    def _outside_bounds(self, resolved: tuple[str, str], values) -> int:
+        """How many of ``values`` break the bounds declared on the field."""
+        import numpy as np
+
+        section, name = resolved
+        field = next(f for f in dataclasses.fields(getattr(self, section)) if f.name == name)
+        ok = np.ones(values.shape, dtype=bool)
+        for bound, limit in field.metadata.get("bounds", {}).items():
+            ok &= {"gt": values > limit, "ge": values >= limit, "lt": values < limit, "le": values <= limit}[
+                bound
+            ]
+        return int(np.sum(~ok))
+
+    def check_ensembles(self) -> None:
+        if self.sweep is not None and self.dispersion is not None:
+            raise Invalid("dispersion", "cannot be combined with `sweep`; run them as two cases")
+        block = self.sweep or self.dispersion
+        if block is None:
+            return
+        name = "sweep" if isinstance(block, Sweep) else "dispersion"
+        seen: dict[tuple[str, str], str] = {}
+        values = block.grid() if isinstance(block, Sweep) else block.draws()
+        for key, array in values.items():
+            resolved = self.resolve(key, (name, key))
+            if resolved in seen:
+                raise Invalid((name, key), f"is `{seen[resolved]}` again")
+            seen[resolved] = key
+            for extreme in (float(array.min()), float(array.max())):
+                try:
+                    self.with_values({resolved: extreme})
+                except Invalid as err:
+                    how_many = ""
+                    if isinstance(block, Dispersion):
+                        outside = self._outside_bounds(resolved, array)
+                        how_many = (
+                            f" ({outside:,} of {array.size:,} draws; narrow the distribution)"
+                            if outside
+                            else ""
+                        )
+                    raise Invalid(
+                        (name, key), f"reaches {extreme:g}, but `{err.key}` {err.text}{how_many}"
+                    ) from None
+        wanted = [(("sweep", "result"), self.sweep.result)] if self.sweep else []
+        if self.dispersion and self.dispersion.results:
+            wanted += [(("dispersion", "results", str(i)), r) for i, r in enumerate(self.dispersion.results)]
+        for where, result in wanted:
+            if result is not None and result not in self.ENSEMBLE_RESULTS:
+                raise Invalid(
+                    where, f"is not a result of a {self.model} batch{suggest(result, self.ENSEMBLE_RESULTS)}"
+                )

@@ -1,0 +1,105 @@
+"""Options every command shares, each declared once, and how flags become case keys.
+
+A command's flags become *overrides*: dotted case keys mapped to ``(value, option)``, the
+option named in any error the value causes. The table of which flag sets which key is the
+model's (:attr:`flightsim.models.Model.flags`), shared with the Python API; two options that
+set one key are refused (:func:`merged`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import click
+
+
+def merged(*groups: Mapping) -> dict:
+    """One dict of overrides; two options that set the same key are a usage error, not a silent win."""
+    result: dict = {}
+    for group in groups:
+        for key, (value, option) in group.items():
+            if key in result:
+                raise click.UsageError(f"{result[key][1]} and {option} both set `{key}`; give one of them.")
+            result[key] = (value, option)
+    return result
+
+
+def key_values(prefix: str, option: str, example: str):
+    """A click callback reading ``KEY=VALUE`` items into overrides of ``prefix.KEY``.
+
+    VALUE is read as YAML (``1e-9``, ``[1, 2]``, ``{a: 1}``); an error names ``--option KEY``.
+    Giving one KEY twice is refused.
+    """
+
+    def callback(ctx, param, values: tuple[str, ...]) -> dict:
+        from flightsim.cases.yamlsafe import parse_yaml
+        from flightsim.errors import CaseError
+
+        found: dict = {}
+        for item in values:
+            key, equals, text = item.partition("=")
+            key = key.strip()
+            if not equals or not key or not text.strip():
+                raise click.BadParameter(f"expected KEY=VALUE, for example {example}, got {_short(item)}")
+            try:
+                value = parse_yaml(text, source=f"{option} {key}")
+            except CaseError as err:
+                raise click.BadParameter(str(err)) from None
+            found = merged(found, {f"{prefix}{key}": (value, f"{option} {key}")})
+        return found
+
+    return callback
+
+
+def _short(text: str, limit: int = 60) -> str:
+    """``text`` quoted, cut to ``limit`` characters: an error never echoes a huge input whole."""
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + f"... ({len(text):,} characters)"
+
+
+def numbers(names: tuple[str, ...], separator: str):
+    """A click callback reading ``A<sep>B<sep>C`` into ``{name: float}`` for ``names``."""
+    form = separator.join(name.upper() for name in names)
+
+    def callback(ctx, param, value: str | None):
+        if value is None:
+            return None
+        parts = value.split(separator)
+        try:
+            values = [float(p) for p in parts]
+        except ValueError:
+            values = []
+        if len(values) != len(names):
+            count = {2: "two", 3: "three"}.get(len(names), str(len(names)))
+            raise click.BadParameter(f"expected {form}, {count} numbers, got {_short(value)}")
+        return dict(zip(names, values, strict=True))
+
+    return callback
+
+
+def set_option(example: str):
+    """``--set KEY=VALUE``: any case key by its dotted path; ``example`` is one this command takes."""
+    return click.option(
+        "--set",
+        "settings",
+        multiple=True,
+        callback=key_values("", "--set", example),
+        metavar="KEY=VALUE",
+        help="Set any case key by its dotted path, VALUE read as YAML (repeatable), "
+        f"for example --set {example}.",
+    )
+
+
+config_option = click.option(
+    "--config",
+    type=click.Path(dir_okay=False, path_type=Path),
+    metavar="FILE",
+    help="Case file (YAML); the command's flags override its values.",
+)
+out_option = click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    metavar="DIR",
+    help="Output folder [default: out/<case name>].",
+)
+plots_option = click.option("--no-plots", is_flag=True, help="Write no PNG plots.")

@@ -1,0 +1,104 @@
+"""What every model command does once its flags are read: build the case, run it, print, exit.
+
+Library errors become one plain sentence on stderr and the exit code of SPEC §2.1, here and
+nowhere else.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from flightsim.cli._options import merged
+from flightsim.errors import CaseError, IntegrationError
+
+EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_NUMERICAL = 1, 2, 3
+
+
+def fail(message: str, code: int) -> None:
+    click.echo(f"Error: {message}", err=True)
+    raise SystemExit(code)
+
+
+def reports_errors(command):
+    """Turn library errors into one plain sentence on stderr and the exit code of SPEC §2.1."""
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        try:
+            return command(*args, **kwargs)
+        except CaseError as err:
+            fail(str(err), EXIT_BAD_INPUT)
+        except IntegrationError as err:
+            fail(f"numerical failure: {err}", EXIT_NUMERICAL)
+        except BrokenPipeError:
+            # stdout was closed early (`flightsim ... | head`): the files are written; stop quietly.
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            raise SystemExit(EXIT_CHECK_FAILED) from None
+        except OSError as err:
+            where = f" {err.filename}" if err.filename else ""
+            fail(f"cannot write the results{where}: {err.strerror or err}.", EXIT_BAD_INPUT)
+
+    return wrapper
+
+
+def build(model: str, flags: dict, config: Path | None, *groups: dict):
+    """The case to run: ``config`` if given, else the bundled scenario the ``flags`` choose, else
+    the model's defaults; the flags' keys (the model's table) and ``groups`` of overrides on top.
+    A case file of another model is refused."""
+    from flightsim import models
+    from flightsim.cases import bundled_case, default_case, load_case
+
+    spec = models.get(model)
+    overrides = merged(spec.overrides(flags, lambda name: "--" + name.replace("_", "-")), *groups)
+    scenario = spec.scenario(flags)
+    if config is not None:
+        case = load_case(config, overrides)
+    elif scenario is not None:
+        case = bundled_case(model, scenario, overrides)
+    else:
+        case = default_case(model, overrides)
+    if case.model != model:
+        raise CaseError(
+            f"`model` is {case.model!r}, but this is `flightsim {command_of(model)}`; run it with "
+            f"`flightsim {command_of(case.model)} --config {config}` or `flightsim run {config}`",
+            key="model",
+            file=str(config),
+        )
+    return case
+
+
+def command_of(model: str) -> str:
+    """The command that runs ``model``'s cases (``flightsim run`` for a model without one)."""
+    from flightsim.cli import main
+
+    for name, command in main.commands.items():
+        if getattr(command, "model", None) == model:
+            return name
+    return "run"
+
+
+def run_case(case, config: Path | None, out: Path | None, plots: bool) -> None:
+    """Run ``case``, print the answer and the checks, write the files, exit with the verdict."""
+    from flightsim import progress, text
+    from flightsim.studies import execute
+
+    out = out or Path("out") / case.name
+    try:
+        with progress.to_stderr():
+            report = execute(case, out, plots=plots, progress=progress.callback(f"{case.name}: integrating"))
+    except CaseError as err:
+        raise err.located(file=str(config) if config else "the command line") from None
+    click.echo(text.answer(case, report.study))
+    for failure in report.study.failures:
+        click.echo(f"  FAIL  {failure}")
+    for check in report.checks:
+        click.echo(f"  {'pass' if check.passed else 'FAIL'}  expect `{check.path}`: {check.detail}")
+    click.echo(f"Wrote {out}/: {', '.join(p.name for p in report.files)}")
+    if report.removed:
+        click.echo(f"Removed what the previous run there left: {', '.join(p.name for p in report.removed)}")
+    raise SystemExit(report.exit_code)

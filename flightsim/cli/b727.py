@@ -1,0 +1,59 @@
+"""``flightsim b727``: the Boeing 727 from a perturbed trim, and its natural modes."""
+
+from __future__ import annotations
+
+import click
+
+from flightsim.cli._options import (
+    config_option,
+    key_values,
+    out_option,
+    plots_option,
+    set_option,
+)
+from flightsim.cli._run import build, reports_errors, run_case
+
+MODEL = "b727"
+
+
+@click.command(MODEL)
+@click.option("--alpha0", type=float, metavar="RAD", help="Initial angle of attack [default: 0, trim].")
+@click.option(
+    "--beta0",
+    type=float,
+    metavar="RAD",
+    help="Initial sideslip [default: 0]. Without --config it runs the source's case (b), over 1500 s.",
+)
+@click.option("--t-final", type=float, metavar="S", help="End time [default: 10 s, the span of case (a)].")
+@click.option(
+    "--initial",
+    "initial",
+    multiple=True,
+    callback=key_values("initial.", "--initial", "theta_rad=0.05"),
+    metavar="STATE=VALUE",
+    help="Set an initial state by its column name (repeatable): u_ftps, alpha_rad, q_radps, p_radps, "
+    "r_radps, beta_rad, theta_rad, phi_rad, psi_rad, x_ft, y_ft, h_ft.",
+)
+@click.option(
+    "--input",
+    "inputs",
+    multiple=True,
+    callback=key_values("inputs.", "--input", "elevator_rad=0.01"),
+    metavar="CONTROL=SCHEDULE",
+    help="Set a control (repeatable): elevator_rad, throttle, aileron_rad or rudder_rad, to a number "
+    "(held) or a YAML schedule, e.g. 'rudder_rad={kind: doublet, amplitude: 0.02, start: 1, duration: 2}'.",
+)
+@config_option
+@set_option("simulation.rtol=1e-10")
+@out_option
+@plots_option
+@reports_errors
+def command(alpha0, beta0, t_final, initial, inputs, config, settings, out, no_plots):
+    """Boeing 727 in six degrees of freedom: a flight from a perturbed trim, and its natural modes."""
+    case = build(
+        MODEL, {"alpha0": alpha0, "beta0": beta0, "t_final": t_final}, config, initial, inputs, settings
+    )
+    run_case(case, config, out, not no_plots)
+
+
+command.model = MODEL

@@ -1,0 +1,227 @@
+"""Many cases of one model at once: the front door of the batch path.
+
+:func:`simulate_batch` normalises its arguments, then sends the cases to the batch RK45
+(:mod:`flightsim.integrate.rk45`), to worker processes (:mod:`flightsim.integrate.pool`) for
+large batches, or through :func:`~flightsim.integrate.single.simulate` one by one for methods
+other than RK45.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from flightsim.errors import IntegrationError
+from flightsim.integrate import pool
+from flightsim.integrate.params import take
+from flightsim.integrate.results import BatchTrajectory, Event, EventHits, Settings
+from flightsim.integrate.rk45 import Batch, Outcomes
+from flightsim.integrate.single import Rhs, simulate
+
+Progress = Callable[[float], None]
+"""Told the share of a batch done, a number from 0 to 1 (for a progress bar)."""
+
+PROGRESS_EVERY = 25
+"""Steps of the batch between two progress calls."""
+
+
+def simulate_batch(
+    rhs: Rhs,
+    y0: np.ndarray,
+    params: object,
+    settings: Settings,
+    *,
+    names: Sequence[str],
+    events: Sequence[Event] = (),
+    t0: float = 0.0,
+    t_final: float | np.ndarray | None = None,
+    breakpoints: Sequence[float] | np.ndarray = (),
+    workers: int | None = None,
+    progress: Progress | None = None,
+) -> BatchTrajectory:
+    """Integrate many cases of one model at once, each with its own steps and events.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, y, params)`` with ``t`` of shape ``(n,)`` and ``y`` of shape ``(n_states, n)``.
+    y0 : ndarray, shape (n_states, n_cases)
+        Initial states, one column per case.
+    params : object
+        Parameters; fields that are arrays of shape ``(n_cases,)`` vary by case (see
+        :func:`flightsim.integrate.params.per_case`). Event functions receive the same.
+    settings : Settings
+        Tolerances, method and ``max_step``; ``output_step`` is not used (no grid is sampled).
+    t_final : float or ndarray, optional
+        End time of every case, or of each; defaults to ``settings.t_final``.
+    breakpoints : sequence of float, or ndarray of shape (n_cases, k)
+        Switching times of the inputs, common to all cases or per case (pad with inf); times
+        outside (t0, t_final) are ignored.
+    workers : int, optional
+        Processes to share the cases among. By default a batch of at least
+        :data:`~flightsim.integrate.pool.PARALLEL_MIN_CASES` cases uses every core (up to
+        :data:`~flightsim.integrate.pool.MAX_WORKERS`), unless this process is itself a
+        worker; the result does not depend on it.
+    progress : callable, optional
+        ``progress(fraction)``, called now and then with the share of the batch done.
+
+    Returns
+    -------
+    BatchTrajectory
+        The end of every case, its events and solver statistics.
+
+    Notes
+    -----
+    With RK45 (the default) the cases advance together through :mod:`flightsim.integrate.rk45`,
+    each taking the steps its single-case run takes; finished cases leave the batch at once, so
+    they drive neither the work nor the end time. Any other method runs the cases one by one
+    through :func:`~flightsim.integrate.single.simulate`. A case that fails is marked failed
+    (status -1) and the others go on.
+    """
+    y0 = np.asarray(y0, dtype=float)
+    n_states, n = y0.shape
+    if n_states != len(names):
+        raise ValueError(f"`y0` has {n_states} rows, expected {len(names)}")
+    ends = np.broadcast_to(np.asarray(settings.t_final if t_final is None else t_final, dtype=float), (n,))
+    stops = np.asarray(breakpoints, dtype=float)
+    if stops.ndim <= 1:
+        stops = np.broadcast_to(stops.reshape(1, -1), (n, stops.size))
+    elif stops.shape[0] != n:
+        raise ValueError(f"`breakpoints` has {stops.shape[0]} rows for {n} cases")
+    stops = np.sort(np.where((stops > t0) & (stops < ends[:, None]), stops, ends[:, None]), axis=1)
+    stops = np.concatenate([stops, ends[:, None]], axis=1)  # each row: switching times, then t_final
+    started = time.perf_counter()
+    workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
+    if workers > 1:
+        job = Chunk(rhs, settings, tuple(names), tuple(events), t0)
+        parts = pool.run_chunks(job, y0, params, ends, stops, workers, progress)
+        return merged(parts, names, settings, time.perf_counter() - started)
+    if settings.method == "RK45":
+        out = _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
+    else:
+        out = _one_by_one(rhs, y0, params, settings, names, events, t0, stops)
+    return BatchTrajectory(
+        names=tuple(names),
+        t_end=out.t_end,
+        final=out.final,
+        status=out.status,
+        messages=tuple(out.messages),
+        events=_gather_hits(out.hits, events, n_states),
+        nfev=out.nfev,
+        n_steps=out.n_steps,
+        method=settings.method,
+        rtol=settings.rtol,
+        atol=settings.atol,
+        wall_time_s=time.perf_counter() - started,
+    )
+
+
+def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outcomes:
+    batch = Batch(rhs, params, events, settings, stops, ends)
+    batch.start(t0, y0)
+    steps = 0
+    while batch.idx.size:
+        batch.step()
+        steps += 1
+        if progress is not None and steps % PROGRESS_EVERY == 0:
+            progress(batch.fraction_done())
+    return batch
+
+
+@dataclasses.dataclass(frozen=True)
+class Chunk:
+    """The arguments every chunk of a batch shares; called with a chunk's own (picklable)."""
+
+    rhs: Rhs
+    settings: Settings
+    names: tuple[str, ...]
+    events: tuple[Event, ...]
+    t0: float
+
+    def __call__(self, y0, params, ends, breakpoints) -> BatchTrajectory:
+        return simulate_batch(
+            self.rhs,
+            y0,
+            params,
+            self.settings,
+            names=self.names,
+            events=self.events,
+            t0=self.t0,
+            t_final=ends,
+            breakpoints=breakpoints,
+            workers=1,
+        )
+
+
+def merged(parts: list, names, settings, wall: float) -> BatchTrajectory:
+    """One BatchTrajectory from the chunks' (every case back at its place in the whole batch)."""
+    order = np.argsort(np.concatenate([c for c, _ in parts]))
+
+    def joined(field: str, axis: int = -1) -> np.ndarray:
+        return np.take(np.concatenate([getattr(b, field) for _, b in parts], axis=axis), order, axis=axis)
+
+    events = {}
+    for name in parts[0][1].events:
+        hits = [(c[b.events[name].case], b.events[name].t, b.events[name].y) for c, b in parts]
+        events[name] = EventHits(*(np.concatenate(part, axis=-1) for part in zip(*hits, strict=True)))
+    messages = [m for _, b in parts for m in b.messages]
+    return BatchTrajectory(
+        names=tuple(names),
+        t_end=joined("t_end"),
+        final=joined("final"),
+        status=joined("status"),
+        messages=tuple(messages[i] for i in order),
+        events=events,
+        nfev=joined("nfev"),
+        n_steps=joined("n_steps"),
+        method=settings.method,
+        rtol=settings.rtol,
+        atol=settings.atol,
+        wall_time_s=wall,
+    )
+
+
+def _gather_hits(hits: dict[str, list], events: Sequence[Event], n_states: int) -> dict[str, EventHits]:
+    out = {}
+    for event in events:
+        chunks = hits[event.name]
+        if chunks:
+            out[event.name] = EventHits(
+                *(np.concatenate(part, axis=-1) for part in zip(*chunks, strict=True))
+            )
+        else:
+            out[event.name] = EventHits(np.empty(0, dtype=int), np.empty(0), np.empty((n_states, 0)))
+    return out
+
+
+def _one_by_one(rhs, y0, params, settings, names, events, t0, stops) -> Outcomes:
+    """The cases one by one through :func:`simulate`: the batch path for methods other than RK45."""
+    n_states, n = y0.shape
+    out = Outcomes(n_states, n, events)
+    for i in range(n):
+        case_settings = dataclasses.replace(settings, t_final=float(stops[i, -1]))
+        try:
+            run = simulate(
+                rhs,
+                y0[:, i],
+                take(params, np.array([i]), n, squeeze=True),
+                case_settings,
+                names=names,
+                events=events,
+                t0=t0,
+                breakpoints=stops[i, :-1][np.isfinite(stops[i, :-1])],
+                sample=False,
+            )
+        except IntegrationError as err:
+            out.status[i], out.messages[i] = -1, str(err)
+            continue
+        out.status[i] = 1 if run.stats.terminal_event else 0
+        out.t_end[i], out.final[:, i] = run.t[-1], run.y[:, -1]
+        out.nfev[i], out.n_steps[i] = run.stats.nfev, run.stats.n_steps
+        for name, (times, states) in run.events.items():
+            if times.size:
+                out.hits[name].append((np.full(times.size, i), times, states))
+    return out

@@ -1,0 +1,169 @@
+"""What the runner is given and what it returns: settings, events, trajectories, solver statistics.
+
+These types are plain data; :mod:`flightsim.integrate.single` and
+:mod:`flightsim.integrate.batch` fill them in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from flightsim.errors import IntegrationError
+
+MAX_EVALUATIONS = 5_000_000
+"""Right-hand-side evaluations one case may take before the runner gives up on it."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What the runner needs to know; a case's ``simulation`` section is one."""
+
+    t_final: float
+    output_step: float
+    rtol: float = 1e-8
+    atol: float = 1e-8
+    method: str = "RK45"
+    max_step: float | None = None
+
+
+@dataclass(frozen=True)
+class Event:
+    """A zero crossing of ``function(t, y, params)`` to locate; scipy's semantics."""
+
+    name: str
+    function: Callable[[float, np.ndarray, object], float]
+    terminal: bool = False
+    direction: float = 0.0
+
+
+@dataclass(frozen=True)
+class SolverStats:
+    """How the integration went (``summary.json``'s ``solver``)."""
+
+    method: str
+    rtol: float
+    atol: float
+    nfev: int
+    njev: int
+    nlu: int
+    n_steps: int
+    status: int
+    message: str
+    terminal_event: str | None
+    wall_time_s: float
+
+    def to_plain(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A run: samples ``y[:, i]`` at ``t[i]``, events, and solver statistics.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Output grid (uniform, every ``output_step``) with the event instants inserted, in s.
+    y : ndarray, shape (n_states, n)
+        States at ``t``.
+    names : tuple of str
+        Column name of each state (units in the name).
+    events : dict
+        Event name to ``(times, states)``: every crossing found, in order; ``states`` has shape
+        ``(n_states, n_crossings)``.
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    names: tuple[str, ...]
+    events: dict[str, tuple[np.ndarray, np.ndarray]]
+    stats: SolverStats
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.y[self.names.index(name)]
+
+    def first(self, event: str) -> tuple[float, np.ndarray] | None:
+        """Time and state of the first crossing of ``event``, or None if it never fired."""
+        times, states = self.events[event]
+        if times.size == 0:
+            return None
+        return float(times[0]), states[:, 0]
+
+    @property
+    def final(self) -> dict[str, float]:
+        """The last state, keyed by column name."""
+        return {name: float(value) for name, value in zip(self.names, self.y[:, -1], strict=True)}
+
+
+@dataclass(frozen=True)
+class EventHits:
+    """Every crossing of one event in a batch: case index, time and state of each."""
+
+    case: np.ndarray  # (k,) int
+    t: np.ndarray  # (k,)
+    y: np.ndarray  # (n_states, k)
+
+    def first(self, n_cases: int) -> tuple[np.ndarray, np.ndarray]:
+        """Time (n_cases,) and state (n_states, n_cases) of each case's first crossing; NaN if none."""
+        times = np.full(n_cases, np.nan)
+        states = np.full((self.y.shape[0], n_cases), np.nan)
+        order = np.lexsort((self.t, self.case))
+        cases, first = np.unique(self.case[order], return_index=True)
+        times[cases] = self.t[order][first]
+        states[:, cases] = self.y[:, order][:, first]
+        return times, states
+
+
+@dataclass(frozen=True)
+class BatchTrajectory:
+    """The end of every case of a batch, its events, and how the integration went.
+
+    ``status`` per case: 0 reached its ``t_final``, 1 stopped by a terminal event, -1 failed
+    (``messages`` says why).
+    """
+
+    names: tuple[str, ...]
+    t_end: np.ndarray  # (n,)
+    final: np.ndarray  # (n_states, n)
+    status: np.ndarray  # (n,)
+    messages: tuple[str | None, ...]
+    events: dict[str, EventHits]
+    nfev: np.ndarray  # (n,) right-hand-side evaluations of each case
+    n_steps: np.ndarray  # (n,) accepted steps of each case
+    method: str
+    rtol: float
+    atol: float
+    wall_time_s: float
+
+    @property
+    def n_cases(self) -> int:
+        return self.t_end.size
+
+    def first(self, event: str) -> tuple[np.ndarray, np.ndarray]:
+        return self.events[event].first(self.n_cases)
+
+    def raise_failures(self, label: Callable[[int], str] = lambda i: f"case {i}") -> None:
+        """Raise IntegrationError for the first failed case, named by ``label(index)``."""
+        failed = np.flatnonzero(self.status < 0)
+        if failed.size:
+            i = int(failed[0])
+            more = f" ({failed.size - 1} more cases failed too)" if failed.size > 1 else ""
+            raise IntegrationError(f"{label(i)}: {self.messages[i]}{more}")
+
+    def stats(self) -> dict:
+        """``summary.json``'s ``solver`` for a batch."""
+        return {
+            "method": self.method,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "n_cases": self.n_cases,
+            "nfev": int(self.nfev.sum()),
+            "nfev_per_case_max": int(self.nfev.max()),
+            "n_steps_per_case_max": int(self.n_steps.max()),
+            "status": int(self.status.min()),
+            "n_failed": int(np.sum(self.status < 0)),
+            "wall_time_s": self.wall_time_s,
+        }

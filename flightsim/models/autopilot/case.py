@@ -1,0 +1,109 @@
+"""The pitch autopilot's case files: plant, controller, specification, tuning and response grid."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from flightsim.cases import MAX_OUTPUT_ROWS, Case, Expectations
+from flightsim.models.autopilot.equations import Controller, Plant, Polynomial, Specification
+from flightsim.schema import Invalid, Record, convert, describe, param, reads
+
+
+@reads(Polynomial)
+def _polynomial(cls: type, value: object, path: tuple[str, ...]) -> Polynomial:
+    """``[1, 12, 25, 50]`` (coefficients), or ``[[1, 10], [1, 2, 5]]`` (a product of factors)."""
+    if not isinstance(value, list | tuple) or not value:
+        got = "an empty list" if isinstance(value, list | tuple) else describe(value)
+        raise Invalid(path, f"must be a non-empty list of coefficients or of factors, got {got}")
+    factored = all(isinstance(v, list | tuple) for v in value)
+    if not factored and any(isinstance(v, list | tuple) for v in value):
+        raise Invalid(path, "mixes numbers and lists; give coefficients, or a list of factors")
+    raw = value if factored else [value]
+    factors = []
+    for i, factor in enumerate(raw):
+        where = (*path, str(i)) if factored else path
+        if not factor:
+            raise Invalid(where, "must hold at least one coefficient")
+        factors.append(tuple(convert(float, c, (*where, str(j))) for j, c in enumerate(factor)))
+    try:
+        return cls(tuple(factors), factored)
+    except Invalid as err:
+        raise err.under(*path) from None
+
+
+@dataclass(frozen=True)
+class Bound(Record):
+    """The interval a tuned gain may take."""
+
+    min: float = param(0.0, doc="smallest value")
+    max: float = param(200.0, doc="largest value")
+
+    def check(self) -> None:
+        if self.min > self.max:
+            raise Invalid("max", f"must be >= `min` ({self.min:g}), got {self.max:g}")
+
+
+@dataclass(frozen=True)
+class GainBounds(Record):
+    """Bounds of the tuned gains; ``min == max`` holds a gain fixed."""
+
+    kp: Bound = param(factory=lambda: Bound(0.0, 200.0), doc="proportional gain")
+    ki: Bound = param(factory=lambda: Bound(0.0, 200.0), unit="1/s", doc="integral gain")
+    kd: Bound = param(factory=lambda: Bound(0.0, 50.0), unit="s", doc="derivative gain")
+
+
+@dataclass(frozen=True)
+class Tuning(Record):
+    """How ``tune-pid`` searches for the gains (deterministic for given values)."""
+
+    enabled: bool = param(True, doc="tune; false evaluates the controller's gains only")
+    bounds: GainBounds = param(factory=GainBounds)
+    starts: int = param(8, ge=0, le=100, doc="starts besides the controller's gains (Latin hypercube)")
+    seed: int = param(0, ge=0, doc="seed of the Latin hypercube of starts")
+    max_evaluations: int = param(1000, ge=10, le=100_000, doc="closed-loop evaluations per start")
+
+
+@dataclass(frozen=True)
+class Response(Record):
+    """The grid of ``step_response.csv`` and of the plots (the metrics do not depend on it)."""
+
+    t_final: float | None = param(
+        None, gt=0.0, unit="s", doc="end; default: 1.5 times the longest settling time, at least 10 tau"
+    )
+    output_step: float = param(0.01, gt=0.0, unit="s", doc="spacing of the samples")
+
+    def check(self) -> None:
+        if self.t_final is not None and self.t_final / self.output_step > MAX_OUTPUT_ROWS:
+            raise Invalid(
+                "output_step",
+                f"gives {self.t_final / self.output_step:.3g} rows over t_final = {self.t_final:g} s; "
+                f"at most {MAX_OUTPUT_ROWS:,} rows are written",
+            )
+
+
+@dataclass(frozen=True)
+class AutopilotCase(Case):
+    """The pitch autopilot of SPEC §1.3: evaluate PID gains, and tune them to the specification."""
+
+    model: Literal["autopilot"] = "autopilot"
+    name: str = "autopilot"
+    plant: Plant = param(factory=Plant)
+    controller: Controller = param(factory=Controller)
+    specification: Specification = param(factory=Specification)
+    tuning: Tuning = param(factory=Tuning)
+    response: Response = param(factory=Response)
+    expect: Expectations = param(factory=Expectations)
+
+    def check(self) -> None:
+        super().check()
+        if not self.tuning.enabled:
+            return
+        for gain in ("kp", "ki", "kd"):
+            value, bound = getattr(self.controller, gain), getattr(self.tuning.bounds, gain)
+            if not bound.min <= value <= bound.max:
+                raise Invalid(
+                    ("controller", gain),
+                    f"is {value:g}, outside `tuning.bounds.{gain}` [{bound.min:g}, {bound.max:g}]; "
+                    "the tuner starts from the controller's gains",
+                )

@@ -1,0 +1,63 @@
+"""The Boeing 727's case files: a flight from a perturbed trim, or a sweep or dispersion of flights."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar, Literal
+
+from flightsim.cases import Case, Dispersion, Expectations, FlightCase, Simulation, Sweep
+from flightsim.cases.inputs import controls
+from flightsim.models.b727.equations import STATES, B727Initial, B727Inputs, B727Params
+from flightsim.schema import Invalid, param, reads
+
+SOURCE_NAMES = {
+    "delta_theta": "elevator_rad",
+    "dtheta": "elevator_rad",
+    "de": "elevator_rad",
+    "delta_e": "elevator_rad",
+    "delta_t": "throttle",
+    "dt": "throttle",
+    "delta_alpha": "aileron_rad",
+    "da": "aileron_rad",
+    "delta_a": "aileron_rad",
+    "delta_r": "rudder_rad",
+    "dr": "rudder_rad",
+}
+"""The source's names of the controls (and their usual abbreviations), answered with flightsim's."""
+
+
+@reads(B727Inputs)
+def _inputs(cls: type, value: object, path: tuple[str, ...]) -> B727Inputs:
+    return controls(cls, value, path, aliases=SOURCE_NAMES)
+
+
+@dataclass(frozen=True)
+class B727Case(FlightCase, Case):
+    """The Boeing 727 of SPEC §1.2: a flight from a perturbed trim with control schedules, or a
+    sweep or dispersion of its parameters and initial state (the inputs the same for every case).
+
+    The bundled case is trim with every perturbation and input zero, over 10 s (case (a)'s span).
+    """
+
+    ENSEMBLE_RESULTS: ClassVar[tuple[str, ...]] = tuple(f"final_{s.column}" for s in STATES)
+
+    model: Literal["b727"] = "b727"
+    name: str = "b727"
+    parameters: B727Params = param(factory=B727Params)
+    initial: B727Initial = param(factory=B727Initial)
+    inputs: B727Inputs = param(factory=B727Inputs)
+    sweep: Sweep | None = None
+    dispersion: Dispersion | None = None
+    simulation: Simulation = param(factory=lambda: Simulation(t_final=10.0, output_step=0.05))
+    expect: Expectations = param(factory=Expectations)
+
+    def check(self) -> None:
+        super().check()
+        u0 = self.parameters.u0_ftps
+        if self.initial.u_ftps <= -u0:
+            raise Invalid(
+                ("initial", "u_ftps"),
+                f"must be > -u0 = {-u0:g} (the forward speed U = u0 + u must be positive), "
+                f"got {self.initial.u_ftps:g}",
+            )
+        self.check_ensembles()

@@ -1,0 +1,98 @@
+"""The Boeing 727's figures: displacements, flight path, angles and rates against time."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from flightsim.models.b727 import equations as model
+from flightsim.plots import MARK, Panel, Series, panels, state_panel
+
+
+def figures(case, study) -> dict:
+    """File name to a function drawing it, for one B727 flight."""
+    trajectory = study.data
+    title = _title(case)
+    return {
+        "displacements_vs_time.png": lambda: displacements(
+            trajectory, model.STATES, title=f"{title}: displacements against time"
+        ),
+        "range_vs_altitude.png": lambda: path(
+            trajectory, model.STATES, "h_ft", title=f"{title}: altitude against range"
+        ),
+        "range_vs_lateral.png": lambda: path(
+            trajectory, model.STATES, "y_ft", title=f"{title}: lateral displacement against range"
+        ),
+        "angles_rates_vs_time.png": lambda: attitude(
+            trajectory,
+            model.STATES,
+            inputs=_input_curves(case.inputs, trajectory.t),
+            title=f"{title}: speed, angles and rates",
+        ),
+    }
+
+
+def _title(case) -> str:
+    changed = [
+        f"{s.column} = {getattr(case.initial, s.column):g}"
+        for s in model.STATES
+        if s.column != "h_ft" and getattr(case.initial, s.column) != 0.0
+    ]
+    changed += [name for name, schedule in case.inputs.schedules.items() if not schedule.is_zero]
+    return f"Boeing 727 {case.name} ({', '.join(changed) or 'trim'})"
+
+
+def _input_curves(inputs, t) -> dict[str, tuple]:
+    """``{name: (times, values)}`` of each active control, every jump drawn vertical.
+
+    Each switching time appears twice, with the value just before it and the value from it on.
+    """
+    curves = {}
+    for name, schedule in inputs.schedules.items():
+        if schedule.is_zero:
+            continue
+        switches = np.array([s for s in schedule.switching_times() if t[0] <= s <= t[-1]])
+        before = np.nextafter(switches, -np.inf)
+        times = np.concatenate([t, before, switches])
+        order = np.argsort(times, kind="stable")
+        curves[name] = (times[order], np.broadcast_to(schedule(times[order]), times.shape))
+    return curves
+
+
+def displacements(run, states, *, title: str) -> Figure:
+    """Range, lateral displacement and altitude against time, as the source's figure."""
+    rows = [state_panel(run, states, [c]) for c in ("x_ft", "y_ft", "h_ft")]
+    return panels(run.t, rows, xlabel="time t [s]", title=title)
+
+
+def path(run, states, vertical: str, *, title: str) -> Figure:
+    """``vertical`` (altitude or lateral displacement) against range x, start and end marked."""
+    by_column = {s.column: s for s in states}
+    x, v = run["x_ft"], run[vertical]
+    ends = Series(
+        np.array([v[0], v[-1]]),
+        f"start (t = {run.t[0]:g} s) and end (t = {run.t[-1]:g} s)",
+        x=np.array([x[0], x[-1]]),
+        style={"linestyle": "none", "marker": "o", "color": MARK},
+    )
+    row = Panel([Series(v, "flight path", style={"color": "C0"}), ends], by_column[vertical].label)
+    return panels(x, [row], xlabel=by_column["x_ft"].label, title=title, width=8.5, height=4.6)
+
+
+def attitude(run, states, *, inputs: dict[str, tuple] | None = None, title: str) -> Figure:
+    """Speed, aerodynamic angles, Euler angles and body rates against time, and the active inputs.
+
+    ``inputs`` maps a control's name to its ``(times, values)``, drawn on a panel of their own.
+    """
+    groups = [
+        ("u_ftps",),
+        ("alpha_rad", "beta_rad"),
+        ("theta_rad", "phi_rad", "psi_rad"),
+        ("q_radps", "p_radps", "r_radps"),
+    ]
+    rows = [state_panel(run, states, g) for g in groups]
+    if inputs:
+        units = sorted({"throttle unit" if name == "throttle" else "rad" for name in inputs})
+        series = [Series(v, name, x=t) for name, (t, v) in inputs.items()]
+        rows.append(Panel(series, f"control inputs [{', '.join(units)}]"))
+    return panels(run.t, rows, xlabel="time t [s]", title=title)

@@ -1,0 +1,105 @@
+"""The Boeing 727's answers: what one flight reports, and flights for scripts and tests.
+
+One flight, any sweep and any dispersion are the flight study's (:mod:`flightsim.studies.flight`);
+this module reads the results of one flight off its trajectory: the final state, the natural
+modes at trim (:mod:`~flightsim.models.b727.modes`), the extremes and the largest excursions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flightsim import models
+from flightsim.integrate import BatchTrajectory, Settings, Trajectory
+from flightsim.models.b727 import equations as model
+from flightsim.models.b727 import modes as modal
+from flightsim.studies import flight
+
+
+def _model():
+    return models.get("b727")
+
+
+def fly(
+    params: model.B727Params,
+    initial: model.B727Initial,
+    inputs: model.B727Inputs,
+    settings: Settings,
+    *,
+    sample: bool = True,
+) -> Trajectory:
+    """Integrate from ``initial`` to ``settings.t_final``, restarting at every input switch.
+
+    Raises
+    ------
+    IntegrationError
+        |theta| reached 89 deg (the Euler angles are singular at 90 deg), or the runner failed.
+    """
+    return flight.fly(_model(), params, initial, settings, inputs, sample=sample)
+
+
+def fly_batch(params, initial, inputs, settings: Settings, varied, progress=None) -> BatchTrajectory:
+    """One flight per index of the ``varied`` arrays (``(section, field)`` to values), as one batch.
+
+    ``section`` is ``parameters`` or ``initial``; the inputs are the same for every case.
+
+    Raises
+    ------
+    IntegrationError
+        A case failed or pitched to the Euler singularity; the message names its values.
+    """
+    return flight.fly_batch(_model(), params, initial, settings, varied, inputs, progress)
+
+
+def results(trajectory: Trajectory, case) -> dict:
+    """The ``results`` of one flight (SPEC §2.3 and more)."""
+    p = case.parameters
+    return {
+        "final": {"t_s": float(trajectory.t[-1]), **trajectory.final},
+        "modes": [m.to_plain() for m in modal.natural_modes(p)],
+        "extremes": extremes(trajectory),
+        "largest_excursions": largest(trajectory, p),
+        "trim": {"u0_ftps": p.u0_ftps, "h0_ft": p.h0_ft, "weight_lb": p.weight_lb},
+        "neutral_states": [model.STATES[i].column for i in modal.NEUTRAL_STATES],
+    }
+
+
+EXCURSIONS = (
+    "u_ftps",
+    "alpha_rad",
+    "q_radps",
+    "theta_rad",
+    "beta_rad",
+    "p_radps",
+    "r_radps",
+    "phi_rad",
+    "psi_rad",
+    "y_ft",
+    "h_ft",
+)
+"""The states whose largest deviation from trim a flight reports."""
+
+
+def largest(trajectory: Trajectory, p) -> dict[str, dict[str, float]]:
+    """Each state's largest deviation from trim (signed) and when, over the samples."""
+    found = {}
+    for name in EXCURSIONS:
+        deviation = trajectory[name] - (p.h0_ft if name == "h_ft" else 0.0)
+        i = int(abs(deviation).argmax())
+        found[name] = {"deviation": float(deviation[i]), "t_s": float(trajectory.t[i])}
+    return found
+
+
+def extremes(run: Trajectory) -> dict[str, dict[str, float]]:
+    """Smallest and largest sample of each state, and when: ``{column: {min, t_min_s, max, t_max_s}}``."""
+    found = {}
+    for name in run.names:
+        values = run[name]
+        low, high = int(np.argmin(values)), int(np.argmax(values))
+        found[name] = {
+            "min": float(values[low]),
+            "t_min_s": float(run.t[low]),
+            "max": float(values[high]),
+            "t_max_s": float(run.t[high]),
+        }
+    return found

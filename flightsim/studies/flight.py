@@ -1,0 +1,218 @@
+"""Flights of any ODE model: one flight, a sweep or a dispersion, written once for every model.
+
+A model's :class:`~flightsim.models.Ode` says what to integrate and what to report; this
+module turns a case into runner calls (:func:`fly`, :func:`fly_batch`) and the results into a
+:class:`~flightsim.studies.Study`:
+
+* one flight: ``results`` from :attr:`Ode.results`, ``timeseries.csv`` on the output grid;
+* a sweep or dispersion: one batch of every case (:mod:`flightsim.studies.ensemble`), the
+  per-case results from :attr:`Ode.batch_results`, and the nominal flight's timeseries.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from flightsim.errors import IntegrationError
+from flightsim.integrate import (
+    BatchTrajectory,
+    Event,
+    Settings,
+    Trajectory,
+    per_case,
+    simulate,
+    simulate_batch,
+)
+from flightsim.studies import Study
+
+
+@dataclass(frozen=True)
+class WithInputs:
+    """``rhs(t, y, params, inputs)`` called as the runner calls it, ``f(t, y, (params, inputs))``."""
+
+    rhs: Callable
+
+    def __call__(self, t, y, args):
+        return self.rhs(t, y, args[0], args[1])
+
+
+@dataclass(frozen=True)
+class OnParams:
+    """An event ``f(t, y, params)`` of a model with inputs, called with ``(params, inputs)``."""
+
+    function: Callable
+
+    def __call__(self, t, y, args):
+        return self.function(t, y, args[0])
+
+
+def events(ode, inputs: bool = False) -> tuple[Event, ...]:
+    """The runner's events from a model's event functions (scipy's attributes)."""
+    return tuple(
+        Event(
+            f.__name__,
+            OnParams(f) if inputs else f,
+            terminal=bool(getattr(f, "terminal", False)),
+            direction=float(getattr(f, "direction", 0.0)),
+        )
+        for f in ode.events
+    )
+
+
+def _problem(ode, params, inputs) -> dict:
+    """What the runner is handed for ``ode``: right-hand side, its argument, events, breakpoints."""
+    if inputs is None:
+        return {"rhs": ode.rhs, "params": params, "events": events(ode), "breakpoints": ()}
+    return {
+        "rhs": WithInputs(ode.rhs),
+        "params": (params, inputs),
+        "events": events(ode, inputs=True),
+        "breakpoints": inputs.switching_times(),
+    }
+
+
+def _failures(ode) -> dict[str, str]:
+    return {f.__name__: f.failure for f in ode.events if getattr(f, "failure", None)}
+
+
+def initial_state(ode, params, initial) -> np.ndarray:
+    """The initial state from the ``parameters`` and ``initial`` records, ``(n,)`` or ``(n, n_cases)``."""
+    if ode.initial_state is not None:
+        values = ode.initial_state(params, initial)
+    else:
+        values = [getattr(initial, s.column) for s in ode.states]
+    return np.array(np.broadcast_arrays(*values), dtype=float)
+
+
+def fly(model, params, initial, settings: Settings, inputs=None, *, sample: bool = True) -> Trajectory:
+    """One flight of ``model`` from the ``initial`` record, with ``params`` and optional ``inputs``.
+
+    The solver restarts at every switching time of the inputs.
+
+    Raises
+    ------
+    IntegrationError
+        The runner failed, or an event that marks a failure ended the run.
+    """
+    ode = model.ode
+    problem = _problem(ode, params, inputs)
+    y0 = initial_state(ode, params, initial)
+    run = simulate(
+        problem.pop("rhs"), y0, problem.pop("params"), settings, names=ode.columns, sample=sample, **problem
+    )
+    failure = _failures(ode).get(run.stats.terminal_event)
+    if failure is not None:
+        t, _ = run.first(run.stats.terminal_event)
+        raise IntegrationError(failure.format(t=t) + "; the run stops there")
+    return run
+
+
+def fly_case(model, case, *, sample: bool = True) -> Trajectory:
+    """The flight of ``case``: its parameters, initial state, inputs (if any) and simulation."""
+    return fly(
+        model, case.parameters, case.initial, case.simulation, getattr(case, "inputs", None), sample=sample
+    )
+
+
+class Variations:
+    """Many cases of one model as arrays: ``(section, field)`` to one value per case.
+
+    ``section`` is ``parameters`` or ``initial`` (a case's sweep or dispersion, resolved). From
+    the nominal records it builds the per-case parameters and initial states of a batch, and
+    names a case by its values in messages.
+    """
+
+    def __init__(self, varied: Mapping[tuple[str, str], object]):
+        self.arrays = {key: np.asarray(v, dtype=float) for key, v in varied.items()}
+        self.n = next(iter(self.arrays.values())).size
+
+    def record(self, section: str, nominal):
+        """``nominal`` with every varied field of ``section`` an array of one value per case."""
+        fields = {name: v for (where, name), v in self.arrays.items() if where == section}
+        return per_case(nominal, **fields) if fields else nominal
+
+    def label(self, i: int) -> str:
+        """``the flight with cl = 0.5, h_ft = 1000``: case ``i`` named by its varied values."""
+        return "the flight with " + ", ".join(f"{name} = {v[i]:.10g}" for (_, name), v in self.arrays.items())
+
+
+def fly_batch(
+    model, params, initial, settings: Settings, varied, inputs=None, progress=None
+) -> BatchTrajectory:
+    """One flight per index of the ``varied`` arrays (``(section, field)`` to values), as one batch.
+
+    ``section`` is ``parameters`` or ``initial``; the inputs are the same for every case. Every
+    case is as accurate as its single flight (:func:`flightsim.integrate.simulate_batch`).
+
+    Raises
+    ------
+    IntegrationError
+        A case failed, or an event that marks a failure ended one; the message names its values.
+    """
+    ode = model.ode
+    cases = Variations(varied)
+    p = cases.record("parameters", params)
+    y0 = initial_state(ode, p, cases.record("initial", initial))
+    y0 = np.array(np.broadcast_to(y0.reshape(len(ode.states), -1), (len(ode.states), cases.n)))
+    problem = _problem(ode, p, inputs)
+    batch = simulate_batch(
+        problem.pop("rhs"),
+        y0,
+        problem.pop("params"),
+        settings,
+        names=ode.columns,
+        progress=progress,
+        **problem,
+    )
+    batch.raise_failures(lambda i: f"{cases.label(i)} failed")
+    for name, failure in _failures(ode).items():
+        t, _ = batch.first(name)
+        hit = np.flatnonzero(~np.isnan(t))
+        if hit.size:
+            i = int(hit[0])
+            raise IntegrationError(f"{cases.label(i)}: {failure.format(t=t[i])}")
+    return batch
+
+
+def timeseries(model, case, trajectory: Trajectory) -> dict:
+    """The columns of ``timeseries.csv``: the model's own, or ``t_s``, the states and the inputs."""
+    ode = model.ode
+    if ode.timeseries is not None:
+        return ode.timeseries(trajectory, case)
+    inputs = getattr(case, "inputs", None)
+    return {
+        "t_s": trajectory.t,
+        **dict(zip(trajectory.names, trajectory.y, strict=True)),
+        **({} if inputs is None else inputs.history(trajectory.t)),
+    }
+
+
+def batch_results(model, case, batch: BatchTrajectory) -> dict[str, np.ndarray]:
+    """Per-case results of a batch: the model's own, or the final value of every state."""
+    if model.ode.batch_results is not None:
+        return model.ode.batch_results(batch, case)
+    return {f"final_{name}": batch.final[i] for i, name in enumerate(batch.names)}
+
+
+def run(model, case, progress=None) -> Study:
+    """The study of a flight case: one flight, or its sweep or dispersion."""
+    from flightsim.studies import ensemble
+
+    if case.sweep is not None or case.dispersion is not None:
+        variations = case.variations()
+        inputs = getattr(case, "inputs", None)
+        batch = fly_batch(model, case.parameters, case.initial, case.simulation, variations, inputs, progress)
+        nominal = {"timeseries.csv": timeseries(model, case, fly_case(model, case))}
+        columns = batch_results(model, case, batch)
+        return ensemble.study(model, case, variations, columns, batch.stats(), extra_tables=nominal)
+    trajectory = fly_case(model, case)
+    return Study(
+        kind="flight",
+        results=model.ode.results(trajectory, case),
+        solver=trajectory.stats.to_plain(),
+        tables={"timeseries.csv": timeseries(model, case, trajectory)},
+        data=trajectory,
+    )
