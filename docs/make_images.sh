@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerate every figure the README shows, from the shipped cases, with the installed flightsim.
+# Regenerate every figure the README and the docs pages show, from the shipped cases, with the installed flightsim.
 # Run from the repository root: bash docs/make_images.sh
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
