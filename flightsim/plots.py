@@ -194,7 +194,19 @@ def figures(case, study) -> dict:
     if study.kind == "dispersion":
         numeric = [r for r in study.data.shown if study.data.columns[r].dtype != bool]
         return {"dispersion.png": lambda: dispersion_figure(case, study, numeric)} if numeric else {}
-    return models.get(case.model).figures(case, study)
+    model = models.get(case.model)
+    if model.figures is None:
+        return {"states_vs_time.png": lambda: flight_figure(model, case, study.data)}
+    return model.figures(case, study)
+
+
+def flight_figure(model, case, run) -> Figure:
+    """Every state of a flight against time, one panel per unit (the states' order kept)."""
+    units = list(dict.fromkeys(s.unit for s in model.ode.states))
+    rows = [
+        state_panel(run, model.ode.states, [s.column for s in model.ode.states if s.unit == u]) for u in units
+    ]
+    return panels(run.t, rows, xlabel="time t [s]", title=f"{model.title}, {case.name}: states against time")
 
 
 def sweep_figure(case, study) -> Figure:

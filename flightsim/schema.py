@@ -49,7 +49,8 @@ def reads(kind: type) -> Callable[[Reader], Reader]:
     return register
 
 
-def _reader(kind: Any) -> Reader | None:
+def reader_of(kind: Any) -> Reader | None:
+    """The reader of ``kind`` (registered, or its ``from_yaml``), or None for a plain record."""
     if isinstance(kind, type):
         for base in kind.__mro__:
             if base in READERS:
@@ -178,7 +179,7 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
         if len(errors) == 1:
             raise errors[0]
         raise Invalid(path, f"must be {expected(kind)}, got {describe(value)}")
-    reader = _reader(kind)
+    reader = reader_of(kind)
     if reader is not None:
         return reader(kind, value, path)
     if origin is Literal:

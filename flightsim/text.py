@@ -15,7 +15,10 @@ def words(case, study) -> tuple[str, str]:
         return sweep(study)
     if study.kind == "dispersion":
         return dispersion(case, study)
-    return models.get(case.model).words(case, study)
+    model = models.get(case.model)
+    if model.words is None:
+        return flight(model, case, study)
+    return model.words(case, study)
 
 
 def answer(case, study) -> str:
@@ -24,6 +27,18 @@ def answer(case, study) -> str:
 
 def line(case, study) -> str:
     return words(case, study)[1]
+
+
+def flight(model, case, study) -> tuple[str, str]:
+    """The words of a flight of a model that words none: where its states end."""
+    final = study.results["final"]
+    states = ", ".join(
+        f"{s.symbol} = {final[s.column]:.6g} {s.unit}" for s in model.ode.states if s.column in final
+    )
+    return (
+        f"{model.title}, {case.name}: at t = {final['t_s']:g} s, {states}.",
+        f"t {final['t_s']:g} s: {states}",
+    )
 
 
 def sweep(study) -> tuple[str, str]:

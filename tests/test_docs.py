@@ -17,11 +17,14 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from flightsim.cases import CASE_TYPES, case_from_mapping, load_case
+from flightsim import models
+from flightsim.cases import case_from_mapping, load_case
+from flightsim.cases.yamlsafe import parse_yaml
 from flightsim.cli import main
-from flightsim.yamlsafe import parse_yaml
 from tests.conftest import CONFIGS, ROOT
 from tests.docexamples import examples, fenced_blocks, matches
+
+CASE_TYPES = [(name, model.case) for name, model in models.all_models().items()]
 
 
 def _load_tool(name: str):
@@ -138,14 +141,14 @@ CASE_PAGE = ROOT / "docs" / "case-files.md"
 
 def test_case_reference_is_generated_from_the_records():
     text = CASE_PAGE.read_text(encoding="utf-8")
-    assert case_reference.replace_block(text, case_reference.render(CASE_TYPES.items())) == text, (
+    assert case_reference.replace_block(text, case_reference.render(CASE_TYPES)) == text, (
         "docs/case-files.md disagrees with the records; run python docs/tools/case_reference.py"
     )
 
 
 def test_case_reference_lists_every_model_and_key():
-    rendered = case_reference.render(CASE_TYPES.items())
-    for model in CASE_TYPES:
+    rendered = case_reference.render(CASE_TYPES)
+    for model, _ in CASE_TYPES:
         assert f"### `model: {model}`" in rendered
     for key in ("`cl`", "`p_beta`", "`rudder_rad`", "`max_relative_gap`", "`max_step`"):
         assert key in rendered

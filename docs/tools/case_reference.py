@@ -4,7 +4,7 @@
 row a key, with its type (from :func:`typing.get_type_hints`), default (the field's default,
 or the value the enclosing section's default holds), unit, bounds and description (the
 ``metadata`` that :func:`flightsim.schema.param` attaches). A dataclass whose fields all carry
-that metadata is a section of its own; a type with a ``from_yaml`` classmethod is written in
+that metadata is a section of its own; a type with a reader (``flightsim.schema.reader_of``) is written in
 its own form (a schedule, a polynomial, ...) and gets a short name linking to the prose
 section of ``docs/case-files.md`` that explains the form.
 
@@ -21,6 +21,8 @@ import typing
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, Literal, Union
+
+from flightsim.schema import reader_of
 
 BEGIN = "<!-- BEGIN GENERATED CASE REFERENCE -->"
 END = "<!-- END GENERATED CASE REFERENCE -->"
@@ -134,7 +136,7 @@ def _type(kind: Any) -> str:
         return f"list of {_type(item)}"
     if origin is dict:
         return "mapping"
-    if isinstance(kind, type) and hasattr(kind, "from_yaml"):
+    if isinstance(kind, type) and reader_of(kind) is not None:
         name, anchor = FORMS.get(kind.__name__, (kind.__name__.lower(), ""))
         return f"[{name}]({anchor})" if anchor else name
     return _NAMES.get(kind, getattr(kind, "__name__", str(kind)))
@@ -192,11 +194,11 @@ def replace_block(page: str, generated: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Rewrite the generated block of ``docs/case-files.md`` (``--check``: only compare)."""
-    from flightsim.cases import CASE_TYPES
+    from flightsim import models
 
     args = sys.argv[1:] if argv is None else argv
     text = PAGE.read_text(encoding="utf-8")
-    updated = replace_block(text, render(CASE_TYPES.items()))
+    updated = replace_block(text, render((name, m.case) for name, m in models.all_models().items()))
     if "--check" in args:
         if updated != text:
             print(f"{PAGE} is out of date; run python docs/tools/case_reference.py", file=sys.stderr)

@@ -289,11 +289,20 @@ class FlightCase:
                     raise Invalid(
                         (name, key), f"reaches {extreme:g}, but `{err.key}` {err.text}{how_many}"
                     ) from None
+        known = self.ENSEMBLE_RESULTS or self._default_results()
         wanted = [(("sweep", "result"), self.sweep.result)] if self.sweep else []
         if self.dispersion and self.dispersion.results:
             wanted += [(("dispersion", "results", str(i)), r) for i, r in enumerate(self.dispersion.results)]
         for where, result in wanted:
-            if result is not None and result not in self.ENSEMBLE_RESULTS:
-                raise Invalid(
-                    where, f"is not a result of a {self.model} batch{suggest(result, self.ENSEMBLE_RESULTS)}"
-                )
+            if result is not None and result not in known:
+                raise Invalid(where, f"is not a result of a {self.model} batch{suggest(result, known)}")
+
+    def _default_results(self) -> tuple[str, ...]:
+        """``final_<column>`` of every state: what a batch reports when the model names nothing else."""
+        from flightsim import models
+
+        return tuple(f"final_{s.column}" for s in models.get(self.model).ode.states)
+
+    def check(self) -> None:
+        super().check()
+        self.check_ensembles()

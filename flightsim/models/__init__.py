@@ -81,8 +81,9 @@ class Ode:
         ``initial_state(params, initial) -> y0`` from the case's ``parameters`` and ``initial``
         records (either may hold per-case arrays); by default each state's column of
         ``initial``.
-    results : callable
-        ``results(trajectory, case) -> dict``: the ``results`` of one flight.
+    results : callable, optional
+        ``results(trajectory, case) -> dict``: the ``results`` of one flight; by default
+        ``{"final": {"t_s": ..., column: value, ...}}``, the state at the end.
     batch_results : callable
         ``batch_results(batch, case) -> {name: array}``: one value per case of a sweep or
         dispersion (the columns of ``sweep.csv`` and ``dispersion.csv``); by default
@@ -123,11 +124,14 @@ class Model:
         How a sentence or a figure names it (``Boeing 727``).
     case : type
         Its case type: a frozen record built from a case file (:mod:`flightsim.cases`).
-    words : callable
+    words : callable, optional
         ``words(case, study) -> (answer, line)``: the answer in sentences and in one line,
-        rendered from a study's result (:class:`flightsim.studies.Study`).
-    figures : callable
-        ``figures(case, study) -> {file name: callable returning a matplotlib Figure}``.
+        rendered from a study's result (:class:`flightsim.studies.Study`). By default a
+        flight is worded by its final state (:func:`flightsim.text.flight`).
+    figures : callable, optional
+        ``figures(case, study) -> {file name: callable returning a matplotlib Figure}``. By
+        default a flight is drawn as its states against time, a panel per unit
+        (:func:`flightsim.plots.flight_figure`).
     ode : Ode, optional
         The equations of an ODE model; its cases run through :mod:`flightsim.studies.flight`.
     study : callable, optional
@@ -146,8 +150,8 @@ class Model:
     name: str
     title: str
     case: type
-    words: Callable
-    figures: Callable
+    words: Callable | None = None
+    figures: Callable | None = None
     ode: Ode | None = None
     study: Callable | None = None
     flags: Mapping[str, Mapping[str, Callable]] = field(default_factory=dict)

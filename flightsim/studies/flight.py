@@ -197,6 +197,11 @@ def batch_results(model, case, batch: BatchTrajectory) -> dict[str, np.ndarray]:
     return {f"final_{name}": batch.final[i] for i, name in enumerate(batch.names)}
 
 
+def _final(trajectory: Trajectory, case) -> dict:
+    """The results of a flight of a model that declares none: its state at the end."""
+    return {"final": {"t_s": float(trajectory.t[-1]), **trajectory.final}}
+
+
 def run(model, case, progress=None) -> Study:
     """The study of a flight case: one flight, or its sweep or dispersion."""
     from flightsim.studies import ensemble
@@ -209,9 +214,10 @@ def run(model, case, progress=None) -> Study:
         columns = batch_results(model, case, batch)
         return ensemble.study(model, case, variations, columns, batch.stats(), extra_tables=nominal)
     trajectory = fly_case(model, case)
+    results = model.ode.results or _final
     return Study(
         kind="flight",
-        results=model.ode.results(trajectory, case),
+        results=results(trajectory, case),
         solver=trajectory.stats.to_plain(),
         tables={"timeseries.csv": timeseries(model, case, trajectory)},
         data=trajectory,

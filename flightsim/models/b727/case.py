@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, Literal
+from typing import Literal
 
 from flightsim.cases import Case, Dispersion, Expectations, FlightCase, Simulation, Sweep
 from flightsim.cases.inputs import controls
-from flightsim.models.b727.equations import STATES, B727Initial, B727Inputs, B727Params
+from flightsim.models.b727.equations import B727Initial, B727Inputs, B727Params
 from flightsim.schema import Invalid, param, reads
 
 SOURCE_NAMES = {
@@ -39,8 +39,6 @@ class B727Case(FlightCase, Case):
     The bundled case is trim with every perturbation and input zero, over 10 s (case (a)'s span).
     """
 
-    ENSEMBLE_RESULTS: ClassVar[tuple[str, ...]] = tuple(f"final_{s.column}" for s in STATES)
-
     model: Literal["b727"] = "b727"
     name: str = "b727"
     parameters: B727Params = param(factory=B727Params)
@@ -60,4 +58,3 @@ class B727Case(FlightCase, Case):
                 f"must be > -u0 = {-u0:g} (the forward speed U = u0 + u must be positive), "
                 f"got {self.initial.u_ftps:g}",
             )
-        self.check_ensembles()

@@ -39,7 +39,6 @@ class GliderCase(FlightCase, Case):
                 f"must be short of the land ({self.parameters.land_distance_ft:g} ft), "
                 f"got {self.initial.x_ft:g}",
             )
-        self.check_ensembles()
 
     @property
     def is_cl_sweep(self) -> bool:
