@@ -1,9 +1,9 @@
 """flightsim — a flight-dynamics toolkit: a command line and a library.
 
 The library's front door is :mod:`flightsim.api`: ``flightsim.run(case)`` runs any case (a
-file, a mapping or a loaded case), and ``flightsim.glider()``, ``flightsim.b727()`` and
-``flightsim.tune_pid()`` run the bundled cases as the commands do. Each returns a
-:class:`~flightsim.api.Result`; nothing is written until ``Result.save(folder)``.
+file, a mapping or a loaded case), and a function per command runs the bundled cases as the
+command does. Each returns a :class:`~flightsim.api.Result`; nothing is written until
+``Result.save(folder)``.
 
 Importing flightsim costs little (numpy, scipy and matplotlib are imported when a case runs)
 and changes no global state, matplotlib's backend included.

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from scipy.integrate import simpson
 from scipy.optimize import brentq
 
-from flightsim.analysis import lti
+from flightsim.analysis import frequency, lti
 from flightsim.cases import case_from_mapping, default_case
 from flightsim.models.autopilot import pid
 from flightsim.models.autopilot.case import Tuning
@@ -141,7 +141,7 @@ def test_margins_agree_with_python_control(g):
 
 def test_margins_known_answer_and_infinite_gain_margin():
     """L = 2 / (s + 1): |L| = 1 at w = sqrt(3), phase -60 deg; the phase never reaches -180."""
-    m = lti.margins(np.array([2.0]), np.array([1.0, 1.0]))
+    m = frequency.margins(np.array([2.0]), np.array([1.0, 1.0]))
     assert m.gain_margin_db is None and m.phase_crossover_radps is None
     assert m.gain_crossover_radps == pytest.approx(math.sqrt(3), rel=1e-13)
     assert m.phase_margin_deg == pytest.approx(120.0, rel=1e-12)

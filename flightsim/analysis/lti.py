@@ -14,8 +14,9 @@ form and is computed to rounding error.
   the sampling grid: the grid only brackets the roots.
 * :func:`relative_gap` is the ratio of two L2 norms over ``t`` in ``[0, inf)``, each the
   solution of a Lyapunov equation (an observability Gramian): no quadrature and no horizon.
-* :func:`margins` finds the phase and gain crossover frequencies of a loop transfer function
-  as real roots of polynomials in ``omega``, polished by Newton's method.
+
+The loop's margins are :mod:`flightsim.analysis.frequency`'s; the matrix exponential is
+:mod:`flightsim.analysis.expm`'s.
 
 Conventions (those of MATLAB's ``stepinfo`` and python-control's ``step_info``): overshoot
 and the settling band are relative to the final value ``y_f = G(0)``; the rise time runs from
@@ -28,10 +29,11 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from flightsim.analysis.expm import expm, powers, propagate
 from flightsim.models.linear import StateSpace
 
 SETTLING_BAND = 0.02
@@ -42,76 +44,6 @@ MIN_SAMPLES, MAX_SAMPLES = 1_000, 200_000
 #: Below this final value (in magnitude) overshoot, rise and settling are undefined.
 MIN_FINAL_VALUE = 1e-12
 _BLOCK = 32
-
-
-# Pade coefficients b_0 ... b_13 of degree 13 and the largest 1-norm they serve unscaled
-# (Higham, "The scaling and squaring method for the matrix exponential revisited", 2005).
-_PADE13 = (
-    64764752532480000.0,
-    32382376266240000.0,
-    7771770303897600.0,
-    1187353796428800.0,
-    129060195264000.0,
-    10559470521600.0,
-    670442572800.0,
-    33522128640.0,
-    1323241920.0,
-    40840800.0,
-    960960.0,
-    16380.0,
-    182.0,
-    1.0,
-)
-_THETA13 = 5.371920351148152
-
-
-def expm(a: np.ndarray) -> np.ndarray:
-    """The matrix exponential by scaling and squaring with the degree-13 Pade approximant.
-
-    The same algorithm as ``scipy.linalg.expm`` (Higham 2005), in numpy: scipy's compiled
-    version calls a threaded BLAS even for these 6 x 6 matrices, which on a busy two-core
-    machine waits for a descheduled worker thread at every call and runs ten times slower.
-    """
-    norm = float(np.linalg.norm(a, 1))
-    squarings = max(0, math.ceil(math.log2(norm / _THETA13))) if norm > _THETA13 else 0
-    a = a / 2.0**squarings
-    b = _PADE13
-    ident = np.eye(a.shape[0])
-    a2 = a @ a
-    a4 = a2 @ a2
-    a6 = a2 @ a4
-    u = a @ (a6 @ (b[13] * a6 + b[11] * a4 + b[9] * a2) + b[7] * a6 + b[5] * a4 + b[3] * a2 + b[1] * ident)
-    v = a6 @ (b[12] * a6 + b[10] * a4 + b[8] * a2) + b[6] * a6 + b[4] * a4 + b[2] * a2 + b[0] * ident
-    r = np.linalg.solve(v - u, v + u)
-    for _ in range(squarings):
-        r = r @ r
-    return r
-
-
-def _powers(f: np.ndarray, count: int) -> np.ndarray:
-    """``f^0 ... f^(count-1)``, shape (count, m, m)."""
-    out = np.empty((count, *f.shape))
-    out[0] = np.eye(f.shape[0])
-    for k in range(1, count):
-        out[k] = out[k - 1] @ f
-    return out
-
-
-def propagate(powers: np.ndarray, z0: np.ndarray, count: int) -> np.ndarray:
-    """``z_k = f^k z0`` for ``k = 0 ... count-1``, shape (count, m), given ``powers`` of ``f``.
-
-    With ``powers = f^0 ... f^(b-1)`` the samples go in blocks of ``b``: one matrix product
-    per block instead of one per step keeps long grids cheap, and every sample is still a
-    product of exact one-step transition matrices.
-    """
-    block = powers.shape[0]
-    jump = powers[-1] @ powers[1] if block > 1 else powers[0]
-    starts = np.empty((math.ceil(count / block), z0.size))
-    starts[0] = z0
-    for j in range(1, starts.shape[0]):
-        starts[j] = jump @ starts[j - 1]
-    z = np.matmul(powers, starts.T).transpose(2, 0, 1).reshape(-1, z0.size)
-    return z[:count]
 
 
 @dataclass(frozen=True)
@@ -175,7 +107,7 @@ class StepResponse:
             seg = self.plan[self._segment]
             if seg.step not in self._powers:  # blocks of about sqrt(count) steps, at most 32
                 block = min(_BLOCK, max(2, math.isqrt(seg.count) + 1))
-                self._powers[seg.step] = _powers(expm(self._m * seg.step), block)
+                self._powers[seg.step] = powers(expm(self._m * seg.step), block)
             reach = math.floor((horizon - seg.start) / seg.step + 1e-9)
             steps = min(seg.count, reach) - self._done
             if steps > 0:
@@ -515,96 +447,3 @@ def relative_gap(system: StateSpace, reference: StateSpace, reference_energy: fl
 
 # ---------------------------------------------------------------------------------------------
 # Frequency response and stability margins of a loop transfer function L(s) = num(s) / den(s)
-
-
-def frequency_response(num: np.ndarray, den: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """``L(j w)`` for polynomial coefficients in descending powers of ``s``."""
-    s = 1j * np.asarray(w, dtype=float)
-    return np.polyval(num, s) / np.polyval(den, s)
-
-
-def _in_omega(p: np.ndarray) -> np.ndarray:
-    """Coefficients of ``p(j w)`` as a polynomial in ``w`` (complex, descending powers)."""
-    degree = len(p) - 1
-    return np.array([c * 1j ** (degree - k) for k, c in enumerate(p)])
-
-
-def _positive_real_roots(poly: np.ndarray) -> list[float]:
-    """Positive real roots of real polynomial ``poly``, each polished by Newton on ``poly``."""
-    poly = np.asarray(poly, dtype=float)
-    if poly.size == 0 or not np.any(poly):
-        return []
-    poly = poly / np.max(np.abs(poly))
-    # Leading coefficients below 1e-14 of the largest only put roots beyond 1e14 (relative)
-    # rad/s, where nothing of the loop is left; dropping them keeps np.roots finite.
-    poly = poly[np.argmax(np.abs(poly) >= 1e-14) :]
-    if poly.size < 2:
-        return []
-    derivative = np.polyder(poly)
-    found = []
-    for root in np.roots(poly):
-        if root.real <= 0 or abs(root.imag) > 1e-6 * max(abs(root), 1e-12):
-            continue
-        w = float(root.real)
-        for _ in range(4):
-            slope = np.polyval(derivative, w)
-            if slope == 0:
-                break
-            step = np.polyval(poly, w) / slope
-            if not math.isfinite(step) or abs(step) > 0.1 * w:
-                break
-            w -= step
-        if w > 0 and all(abs(w - v) > 1e-9 * w for v in found):
-            found.append(w)
-    return sorted(found)
-
-
-@dataclass(frozen=True)
-class Margins:
-    """Classical stability margins of a loop; ``None`` where a crossover does not exist.
-
-    ``gain_margin_db`` is measured at the phase crossover (phase -180 deg) nearest to
-    instability, ``phase_margin_deg`` at the gain crossover (``|L| = 1``) with the smallest
-    margin. No phase crossover means an infinite gain margin, no gain crossover an undefined
-    (infinite) phase margin; both are reported as ``None``.
-    """
-
-    gain_margin_db: float | None
-    phase_crossover_radps: float | None
-    phase_margin_deg: float | None
-    gain_crossover_radps: float | None
-    phase_crossovers_radps: list[float] = field(default_factory=list)
-    gain_crossovers_radps: list[float] = field(default_factory=list)
-
-
-def margins(num: np.ndarray, den: np.ndarray) -> Margins:
-    """Gain and phase margins of ``L = num / den`` from the exact crossover frequencies."""
-    num, den = np.asarray(num, dtype=float), np.asarray(den, dtype=float)
-    n_w, d_w = _in_omega(num), _in_omega(den)
-    # L(jw) = n(jw) conj(d(jw)) / |d(jw)|^2: Im L = 0 where Im[n conj(d)] = 0,
-    # |L| = 1 where |n|^2 - |d|^2 = 0; both are real polynomials in w.
-    cross = np.polymul(n_w, np.conj(d_w))
-    phase_candidates = _positive_real_roots(cross.imag)
-    magnitude = np.polysub(np.polymul(n_w, np.conj(n_w)), np.polymul(d_w, np.conj(d_w)))
-    gain_candidates = _positive_real_roots(magnitude.real)
-
-    phase_crossovers, gms = [], []
-    for w in phase_candidates:
-        value = frequency_response(num, den, w)
-        if value.real < 0 and abs(value.imag) <= 1e-6 * abs(value):
-            phase_crossovers.append(w)
-            gms.append(-20.0 * math.log10(abs(value)))
-    gain_crossovers, pms = [], []
-    for w in gain_candidates:
-        value = frequency_response(num, den, w)
-        if abs(abs(value) - 1.0) <= 1e-6:
-            gain_crossovers.append(w)
-            pms.append(math.degrees(math.remainder(np.angle(value) + math.pi, 2 * math.pi)))
-    gm = wpc = pm = wgc = None
-    if gms:
-        i = int(np.argmin(np.abs(gms)))
-        gm, wpc = gms[i], phase_crossovers[i]
-    if pms:
-        i = int(np.argmin(pms))
-        pm, wgc = pms[i], gain_crossovers[i]
-    return Margins(gm, wpc, pm, wgc, phase_crossovers, gain_crossovers)

@@ -2,8 +2,8 @@
 
 A case file holds one case of one model::
 
-    name: glider                 # output folder name; defaults to the file's stem
-    model: glider                # a model's name (flightsim.models.names())
+    name: mine                   # output folder name; defaults to the file's stem
+    model: ...                   # a model's name (flightsim.models.names())
     description: free text
     ...                          # the model's sections (its case type: Model.case)
     expect: {...}                # checks on `results`, evaluated by every run

@@ -21,7 +21,7 @@ from flightsim import __version__
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="flightsim")
 def main() -> None:
-    """Flight-dynamics toolkit: a glider, a Boeing 727 in six degrees of freedom, a pitch autopilot.
+    """Flight-dynamics toolkit: a command per model of the source assignment, and `run` for case files.
 
     Each command prints its answer and writes summary.json, CSV files and PNG plots.
     """

@@ -1,9 +1,11 @@
 """Many cases of one model at once: the front door of the batch path.
 
-:func:`simulate_batch` normalises its arguments, then sends the cases to the batch RK45
-(:mod:`flightsim.integrate.rk45`), to worker processes (:mod:`flightsim.integrate.pool`) for
-large batches, or through :func:`~flightsim.integrate.single.simulate` one by one for methods
-other than RK45.
+:func:`simulate_batch` normalises its arguments, then sends the cases to worker processes
+(:mod:`flightsim.integrate.pool`) for large batches, and in each process to the batch RK45
+(:mod:`flightsim.integrate.rk45`): the cases advance together, each taking the steps its
+single-case run takes, and finished cases leave the batch at once, so they drive neither the
+work nor the end time. Any other method runs the cases one by one through
+:func:`~flightsim.integrate.single.simulate`.
 """
 
 from __future__ import annotations
@@ -71,28 +73,15 @@ def simulate_batch(
     Returns
     -------
     BatchTrajectory
-        The end of every case, its events and solver statistics.
-
-    Notes
-    -----
-    With RK45 (the default) the cases advance together through :mod:`flightsim.integrate.rk45`,
-    each taking the steps its single-case run takes; finished cases leave the batch at once, so
-    they drive neither the work nor the end time. Any other method runs the cases one by one
-    through :func:`~flightsim.integrate.single.simulate`. A case that fails is marked failed
-    (status -1) and the others go on.
+        The end of every case, its events and solver statistics; a case that fails is marked
+        failed (status -1) and the others go on.
     """
     y0 = np.asarray(y0, dtype=float)
     n_states, n = y0.shape
     if n_states != len(names):
         raise ValueError(f"`y0` has {n_states} rows, expected {len(names)}")
     ends = np.broadcast_to(np.asarray(settings.t_final if t_final is None else t_final, dtype=float), (n,))
-    stops = np.asarray(breakpoints, dtype=float)
-    if stops.ndim <= 1:
-        stops = np.broadcast_to(stops.reshape(1, -1), (n, stops.size))
-    elif stops.shape[0] != n:
-        raise ValueError(f"`breakpoints` has {stops.shape[0]} rows for {n} cases")
-    stops = np.sort(np.where((stops > t0) & (stops < ends[:, None]), stops, ends[:, None]), axis=1)
-    stops = np.concatenate([stops, ends[:, None]], axis=1)  # each row: switching times, then t_final
+    stops = _stops(breakpoints, t0, ends)
     started = time.perf_counter()
     workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
     if workers > 1:
@@ -117,6 +106,18 @@ def simulate_batch(
         atol=settings.atol,
         wall_time_s=time.perf_counter() - started,
     )
+
+
+def _stops(breakpoints, t0: float, ends: np.ndarray) -> np.ndarray:
+    """Each case's row of switching times inside (t0, t_final), padded with and ending in t_final."""
+    n = ends.size
+    stops = np.asarray(breakpoints, dtype=float)
+    if stops.ndim <= 1:
+        stops = np.broadcast_to(stops.reshape(1, -1), (n, stops.size))
+    elif stops.shape[0] != n:
+        raise ValueError(f"`breakpoints` has {stops.shape[0]} rows for {n} cases")
+    stops = np.sort(np.where((stops > t0) & (stops < ends[:, None]), stops, ends[:, None]), axis=1)
+    return np.concatenate([stops, ends[:, None]], axis=1)
 
 
 def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outcomes:

@@ -77,87 +77,124 @@ def simulate(
         raise ValueError(f"`y0` has shape {y.shape}, expected ({len(names)},)")
     if not np.all(np.isfinite(y)):
         raise IntegrationError(f"the initial state is not finite: {y.tolist()}.")
-    nfev = 0
-    segment_end = math.inf
+    guarded = _Guarded(rhs, params, names)
+    stops = [t0, *sorted(b for b in set(breakpoints) if t0 < b < settings.t_final), settings.t_final]
+    started = time.perf_counter()
+    run = _Pieces(events)
+    scipy_events = [_scipy_event(e, params) for e in events]
+    for start, stop in itertools.pairwise(stops):
+        guarded.segment_end = stop if stop < settings.t_final else math.inf
+        sol = _solve(guarded, (start, stop), y, settings, scipy_events, sample)
+        run.add(start, sol)
+        y = sol.y[:, -1]
+        if sol.status == 1:
+            break
+    wall = time.perf_counter() - started
 
-    def guarded(t: float, y: np.ndarray) -> np.ndarray:
-        nonlocal nfev
-        nfev += 1
-        if nfev > MAX_EVALUATIONS:
+    t_end = run.pieces[-1][1]
+    events_out = run.events(len(names))
+    if sample:
+        instants = np.concatenate([times for times, _ in events_out.values()] or [np.empty(0)])
+        t = _output_times(t0, t_end, settings.output_step, instants)
+        samples = _sample(run.pieces, t, len(names))
+    else:
+        t = np.array([t0, t_end])
+        samples = np.column_stack([np.asarray(y0, dtype=float), y])
+    return Trajectory(t, samples, tuple(names), events_out, run.stats(settings, guarded.nfev, wall))
+
+
+class _Guarded:
+    """``rhs`` as solve_ivp calls it, counted and checked: a non-finite derivative stops the run.
+
+    At a segment's end it is evaluated from the left: the last stage of a step ending on a
+    switching time must not see the input after the switch.
+    """
+
+    def __init__(self, rhs: Rhs, params: object, names: Sequence[str]):
+        self.rhs, self.params, self.names = rhs, params, names
+        self.nfev = 0
+        self.segment_end = math.inf
+
+    def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
+        self.nfev += 1
+        if self.nfev > MAX_EVALUATIONS:
             raise _NonFinite(t, f"took more than {MAX_EVALUATIONS:,} evaluations (stiff or chaotic?)")
-        # At a segment's end, the limit from the left: the last stage of a step ending on a
-        # switching time must not see the input after the switch.
-        dydt = rhs(t if t < segment_end else _before(segment_end), y, params)
+        dydt = self.rhs(t if t < self.segment_end else _before(self.segment_end), y, self.params)
         if not np.all(np.isfinite(dydt)):
-            bad = names[int(np.argmin(np.isfinite(dydt)))]
+            bad = self.names[int(np.argmin(np.isfinite(dydt)))]
             what = "the state" if not np.all(np.isfinite(y)) else "the derivative"
             raise _NonFinite(t, f"{what} of `{bad}` became non-finite")
         return dydt
 
-    scipy_events = [_scipy_event(e, params) for e in events]
-    stops = [t0, *sorted(b for b in set(breakpoints) if t0 < b < settings.t_final), settings.t_final]
-    pieces, hits = [], [([], []) for _ in events]
-    njev = nlu = n_steps = 0
-    status, message, terminal = 0, "", None
-    started = time.perf_counter()
-    for start, stop in itertools.pairwise(stops):
-        segment_end = stop if stop < settings.t_final else math.inf
-        try:
-            sol = solve_ivp(
-                guarded,
-                (start, stop),
-                y,
-                method=settings.method,
-                rtol=settings.rtol,
-                atol=settings.atol,
-                max_step=settings.max_step or math.inf,
-                events=scipy_events or None,
-                dense_output=sample,
-            )
-        except _NonFinite as err:
-            raise IntegrationError(f"the integration failed at t = {err.t:.6g} s: {err.what}.") from None
-        if sol.status < 0:
-            raise IntegrationError(f"the integration failed at t = {sol.t[-1]:.6g} s: {sol.message}")
-        njev, nlu, n_steps = njev + sol.njev, nlu + sol.nlu, n_steps + sol.t.size - 1
-        pieces.append((start, float(sol.t[-1]), sol.sol))
-        for (times, states), t_ev, y_ev in zip(hits, sol.t_events or (), sol.y_events or (), strict=True):
+
+def _solve(fun, span, y, settings: Settings, scipy_events: list, dense: bool):
+    """One stretch between breakpoints through ``solve_ivp``; its failures as IntegrationError."""
+    try:
+        sol = solve_ivp(
+            fun,
+            span,
+            y,
+            method=settings.method,
+            rtol=settings.rtol,
+            atol=settings.atol,
+            max_step=settings.max_step or math.inf,
+            events=scipy_events or None,
+            dense_output=dense,
+        )
+    except _NonFinite as err:
+        raise IntegrationError(f"the integration failed at t = {err.t:.6g} s: {err.what}.") from None
+    if sol.status < 0:
+        raise IntegrationError(f"the integration failed at t = {sol.t[-1]:.6g} s: {sol.message}")
+    return sol
+
+
+class _Pieces:
+    """The stretches of a run between breakpoints: dense solutions, event hits, solver counts."""
+
+    def __init__(self, events: Sequence[Event]):
+        self.event_list = list(events)
+        self.pieces: list = []
+        self.hits = [([], []) for _ in events]
+        self.njev = self.nlu = self.n_steps = 0
+        self.status, self.message, self.terminal = 0, "", None
+
+    def add(self, start: float, sol) -> None:
+        self.njev, self.nlu = self.njev + sol.njev, self.nlu + sol.nlu
+        self.n_steps += sol.t.size - 1
+        self.pieces.append((start, float(sol.t[-1]), sol.sol))
+        for (times, states), t_ev, y_ev in zip(
+            self.hits, sol.t_events or (), sol.y_events or (), strict=True
+        ):
             times.extend(t_ev.tolist())
             states.extend(list(y_ev))
-        status, message = sol.status, sol.message
-        y = sol.y[:, -1]
+        self.status, self.message = sol.status, sol.message
         if sol.status == 1:
-            terminal = next(
-                e.name for e, t_ev in zip(events, sol.t_events, strict=True) if e.terminal and t_ev.size
+            self.terminal = next(
+                e.name
+                for e, t_ev in zip(self.event_list, sol.t_events, strict=True)
+                if e.terminal and t_ev.size
             )
-            break
-    wall = time.perf_counter() - started
 
-    t_end = pieces[-1][1]
-    events_out = {
-        e.name: (np.array(times), np.array(states).T.reshape(len(names), -1))
-        for e, (times, states) in zip(events, hits, strict=True)
-    }
-    if sample:
-        instants = np.concatenate([times for times, _ in events_out.values()] or [np.empty(0)])
-        t = _output_times(t0, t_end, settings.output_step, instants)
-        samples = _sample(pieces, t, len(names))
-    else:
-        t = np.array([t0, t_end])
-        samples = np.column_stack([np.asarray(y0, dtype=float), y])
-    stats = SolverStats(
-        method=settings.method,
-        rtol=settings.rtol,
-        atol=settings.atol,
-        nfev=nfev,
-        njev=njev,
-        nlu=nlu,
-        n_steps=n_steps,
-        status=status,
-        message=message,
-        terminal_event=terminal,
-        wall_time_s=wall,
-    )
-    return Trajectory(t, samples, tuple(names), events_out, stats)
+    def stats(self, settings: Settings, nfev: int, wall: float) -> SolverStats:
+        return SolverStats(
+            method=settings.method,
+            rtol=settings.rtol,
+            atol=settings.atol,
+            nfev=nfev,
+            njev=self.njev,
+            nlu=self.nlu,
+            n_steps=self.n_steps,
+            status=self.status,
+            message=self.message,
+            terminal_event=self.terminal,
+            wall_time_s=wall,
+        )
+
+    def events(self, n_states: int) -> dict:
+        return {
+            e.name: (np.array(times), np.array(states).T.reshape(n_states, -1))
+            for e, (times, states) in zip(self.event_list, self.hits, strict=True)
+        }
 
 
 def _before(t: float) -> float:

@@ -1,4 +1,4 @@
-"""Linear time-invariant systems as data: the state-space form the autopilot's loop is written in.
+"""Linear time-invariant systems as data: the state-space form a linear loop is written in.
 
 The analysis of such systems (exact step responses, metrics, gaps, margins) is
 :mod:`flightsim.analysis.lti`.

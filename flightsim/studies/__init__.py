@@ -36,8 +36,8 @@ class Study:
     data : object
         What the words and figures are drawn from (a trajectory, a batch, a tuning ...).
     failures : list of str
-        The study's own verdicts against its specification (a tuned autopilot that misses its
-        spec, say): like a failed ``expect:`` check, any of them makes the run exit 1.
+        The study's own verdicts against its specification (tuned gains that miss their spec,
+        say): like a failed ``expect:`` check, any of them makes the run exit 1.
     """
 
     kind: str

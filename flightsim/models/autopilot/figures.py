@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import MultipleLocator
 
-from flightsim.analysis import lti
+from flightsim.analysis import frequency, lti
 from flightsim.models.autopilot import pid
 from flightsim.models.autopilot.equations import loop_tf
 from flightsim.models.autopilot.text import gains, gap_pct, pct
@@ -59,7 +59,7 @@ def bode_figure(tune) -> Figure:
     w = _frequencies(tfs, [e.margins for e, _, _ in evaluations])
     loops = []
     for (e, label, color), (num, den) in zip(evaluations, tfs, strict=True):
-        response = lti.frequency_response(num, den, w)
+        response = frequency.frequency_response(num, den, w)
         m = e.margins
         loops.append(
             Loop(

@@ -25,7 +25,7 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
-from flightsim.analysis import lti
+from flightsim.analysis import frequency, lti
 from flightsim.models.autopilot.equations import Gains, Plant, Specification, closed_loop, loop_tf
 
 TUNED = ("kp", "ki", "kd")
@@ -64,7 +64,7 @@ class Evaluation:
     metrics: lti.StepMetrics | None
     steady_state_error_pct: float | None
     relative_gap: float | None  # inf when the final value is not the reference's
-    margins: lti.Margins
+    margins: frequency.Margins
     requirements: tuple[Requirement, ...]
 
     @property
@@ -141,7 +141,7 @@ def evaluate(plant: Plant, gains: Gains, spec: Specification) -> Evaluation:
     system = closed_loop(plant, gains)
     poles = system.poles
     stable = system.is_stable(poles)
-    margins = lti.margins(*loop_tf(plant, gains))
+    margins = frequency.margins(*loop_tf(plant, gains))
     if not stable:
         requirements = _requirements(spec, False, None, None, None)
         return Evaluation(gains, poles, False, None, None, None, margins, requirements)
