@@ -84,8 +84,8 @@ def simulate_batch(
     stops = _stops(breakpoints, t0, ends)
     started = time.perf_counter()
     workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
-    if workers > 1:
-        job = Chunk(rhs, settings, tuple(names), tuple(events), t0)
+    job = Chunk(rhs, settings, tuple(names), tuple(events), t0)
+    if workers > 1 and pool.shippable(job, params):
         parts = pool.run_chunks(job, y0, params, ends, stops, workers, progress)
         return merged(parts, names, settings, time.perf_counter() - started)
     if settings.method == "RK45":

@@ -2,16 +2,23 @@
 
 A batch is cut into interleaved chunks (case ``i`` goes to chunk ``i % n_chunks``: neighbouring
 cases of a sweep cost alike, so every chunk gets a fair share of the long ones) and the chunks
-are shared among the workers. The workers are started by ``forkserver`` where the platform has
-it (a clean server process that forks workers on request, safe in a multi-threaded parent such
-as a notebook kernel) and by ``spawn`` elsewhere; never by a bare ``fork``. The result does not
-depend on the number of workers or chunks: every case is integrated on its own steps.
+are shared among the workers. The result does not depend on the number of workers or chunks:
+every case is integrated on its own steps.
+
+How the workers start (:func:`context`): ``fork`` only where the platform has it and this
+process runs a single thread (a script: fork is then safe, and the cheapest); otherwise
+``forkserver`` where there is one (a clean server process that forks workers on request, safe
+in a multi-threaded parent such as a notebook kernel), else ``spawn``. Workers started those two
+ways import what they run, so a batch whose right-hand side or events are defined in
+``__main__`` (a notebook cell, a script) runs in this process instead (:func:`shippable`).
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import pickle
+import threading
 from collections.abc import Callable
 
 import numpy as np
@@ -32,17 +39,47 @@ def default_workers(n: int) -> int:
     return max(1, min(len(os.sched_getaffinity(0)), MAX_WORKERS))
 
 
-def context():
-    """The start method: forkserver (with the batch solver preloaded) where there is one, else spawn."""
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        ctx = multiprocessing.get_context("forkserver")
+def start_method() -> str:
+    """``fork`` in a single-threaded process that can fork, else ``forkserver``, else ``spawn``."""
+    methods = multiprocessing.get_all_start_methods()
+    if "fork" in methods and threading.active_count() == 1:
+        return "fork"
+    return "forkserver" if "forkserver" in methods else "spawn"
+
+
+def context(method: str | None = None):
+    """The multiprocessing context for ``method`` (default :func:`start_method`)."""
+    method = method or start_method()
+    ctx = multiprocessing.get_context(method)
+    if method == "forkserver":
         ctx.set_forkserver_preload(["flightsim.integrate.batch"])
-        return ctx
-    return multiprocessing.get_context("spawn")
+    return ctx
+
+
+def shippable(*objects, method: str | None = None) -> bool:
+    """Whether a worker started by ``method`` can rebuild ``objects`` (sent to it pickled).
+
+    Objects that do not pickle (a lambda, a local function) cannot go; a function of
+    ``__main__`` goes to a forked worker, which has the same ``__main__``, but not to a spawned
+    one, which imports each function by its module (pickle names it by module and name, so the
+    pickled bytes say so).
+    """
+    try:
+        data = pickle.dumps(objects)
+    except (pickle.PicklingError, AttributeError, TypeError):
+        return False
+    return (method or start_method()) == "fork" or b"__main__" not in data
 
 
 def run_chunks(
-    job: Callable, y0: np.ndarray, params, ends: np.ndarray, stops: np.ndarray, workers: int, progress=None
+    job: Callable,
+    y0: np.ndarray,
+    params,
+    ends: np.ndarray,
+    stops: np.ndarray,
+    workers: int,
+    progress=None,
+    method: str | None = None,
 ) -> list:
     """``job(y0, params, ends, breakpoints)`` on every chunk in ``workers`` processes.
 
@@ -54,7 +91,7 @@ def run_chunks(
     n = y0.shape[1]
     count = min(n, workers * CHUNKS_PER_WORKER)
     chunks = [np.arange(i, n, count) for i in range(count)]
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context()) as executor:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context(method)) as executor:
         futures = {
             executor.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1]): k
             for k, c in enumerate(chunks)

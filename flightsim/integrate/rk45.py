@@ -106,8 +106,9 @@ def find_roots(
     ``g_old`` and ``g_new`` are ``g`` at the step's ends and bracket a root (or touch zero).
     The Illinois variant of regula falsi converges superlinearly; each trial point is kept at
     least half a tolerance inside the bracket (as Brent's method does), so once the iterate has
-    converged the next evaluation closes the bracket from the far side. Typically 3 to 8
-    evaluations; should it take 30, bisection finishes the job.
+    converged the next evaluation closes the bracket from the far side. Typically 3
+    evaluations (2 to 5 over the shipped glider sweeps, counted on 2026-12-16); should it take
+    30, bisection finishes the job.
     """
     lo, hi = t_old.astype(float), t_old + h
     g_lo, g_hi = g_old.astype(float), g_new.astype(float)

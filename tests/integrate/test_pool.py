@@ -1,0 +1,68 @@
+"""Worker processes: every start method gives the batch's answer to the last bit, and what cannot
+be shipped to a worker runs in this process."""
+
+from __future__ import annotations
+
+import multiprocessing
+import sys
+
+import numpy as np
+import pytest
+
+from flightsim import models
+from flightsim.integrate import Settings, per_case, pool, simulate_batch
+from flightsim.integrate.batch import Chunk
+from flightsim.models.glider import equations as glider
+from flightsim.studies import flight
+
+NAMES = models.columns(glider.STATES)
+EVENTS = flight.events(models.get("glider").ode)
+SETTINGS = Settings(3600.0, 0.1)
+
+
+def batch_arguments(n=40):
+    cl = np.linspace(0.4, 1.6, n)
+    y0 = np.repeat(glider.GliderInitial().vector()[:, None], n, axis=1)
+    return y0, per_case(glider.GliderParams(), cl=cl)
+
+
+@pytest.mark.parametrize(
+    "method", [m for m in ("fork", "forkserver", "spawn") if m in multiprocessing.get_all_start_methods()]
+)
+def test_every_start_method_gives_the_in_process_answer_bit_for_bit(method):
+    y0, params = batch_arguments()
+    alone = simulate_batch(glider.rhs, y0, params, SETTINGS, names=NAMES, events=EVENTS, workers=1)
+    job = Chunk(glider.rhs, SETTINGS, NAMES, EVENTS, 0.0)
+    ends = np.full(y0.shape[1], SETTINGS.t_final)
+    stops = ends[:, None]
+    done = []
+    parts = pool.run_chunks(job, y0, params, ends, stops, 2, progress=done.append, method=method)
+    assert sorted(np.concatenate([cases for cases, _ in parts]).tolist()) == list(range(y0.shape[1]))
+    for cases, part in parts:
+        np.testing.assert_array_equal(part.final, alone.final[:, cases])
+        np.testing.assert_array_equal(part.nfev, alone.nfev[cases])
+    assert done == sorted(done) and done[-1] == 1.0
+
+
+def test_a_single_threaded_process_forks_and_a_threaded_one_does_not(monkeypatch):
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("no fork on this platform")
+    monkeypatch.setattr(pool.threading, "active_count", lambda: 1)
+    assert pool.start_method() == "fork"
+    monkeypatch.setattr(pool.threading, "active_count", lambda: 3)  # a notebook kernel has several
+    assert pool.start_method() in ("forkserver", "spawn")
+
+
+def main_rhs(t, y, p):
+    return glider.rhs(t, y, p)
+
+
+def test_what_a_spawned_worker_cannot_import_stays_in_this_process(monkeypatch):
+    # As if defined in a notebook cell or a script: a function of __main__.
+    monkeypatch.setattr(main_rhs, "__module__", "__main__")
+    monkeypatch.setattr(sys.modules["__main__"], "main_rhs", main_rhs, raising=False)
+    job = Chunk(main_rhs, SETTINGS, NAMES, EVENTS, 0.0)
+    assert not pool.shippable(job, method="forkserver")
+    assert pool.shippable(job, method="fork")
+    assert not pool.shippable(Chunk(lambda t, y, p: y, SETTINGS, NAMES, EVENTS, 0.0), method="fork")
+    assert pool.shippable(Chunk(glider.rhs, SETTINGS, NAMES, EVENTS, 0.0), method="spawn")
