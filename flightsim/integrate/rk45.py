@@ -107,7 +107,7 @@ def find_roots(
     The Illinois variant of regula falsi converges superlinearly; each trial point is kept at
     least half a tolerance inside the bracket (as Brent's method does), so once the iterate has
     converged the next evaluation closes the bracket from the far side. Typically 3
-    evaluations (2 to 5 over the shipped glider sweeps, counted on 2026-12-16); should it take
+    evaluations (2 to 5 over the shipped sweeps, counted on 2026-12-16); should it take
     30, bisection finishes the job.
     """
     lo, hi = t_old.astype(float), t_old + h
