@@ -18,6 +18,8 @@ FIGURES = [
     "range_vs_altitude.png",
     "range_vs_lateral.png",
 ]
+
+
 MODE_KEYS = {"name", "eigenvalue_re", "eigenvalue_im", "wn_radps", "zeta", "period_s", "t_half_s"}
 
 
@@ -119,12 +121,6 @@ def test_a_doublet_case_switches_where_it_says_and_passes_its_checks(cli, tmp_pa
     at = dict(zip(np.round(data["t_s"], 9), data["elevator_rad"], strict=True))
     assert (at[0.95], at[1.0], at[1.95], at[2.0], at[2.95], at[3.0]) == (0.0, 0.01, 0.01, -0.01, -0.01, 0.0)
     assert files_under(out) == sorted([*FIGURES, "summary.json", "timeseries.csv"])
-
-
-@pytest.mark.parametrize("config", sorted(CONFIGS.glob("b727*.yaml")), ids=lambda p: p.name)
-def test_shipped_b727_configs_pass_their_checks(cli, config):
-    result = cli("run", config, "--no-plots")
-    assert result.exit_code == 0, result.output
 
 
 @pytest.mark.parametrize(

@@ -23,6 +23,8 @@ RESULT_KEYS = {
     "phase_margin_deg",
     "meets_spec",
 }
+
+
 # A quick tuning for tests that are not about the tuner's reach.
 QUICK = ("--set", "tuning.starts=1", "--set", "tuning.max_evaluations=300")
 
@@ -150,12 +152,6 @@ def test_a_hard_limit_the_bounds_cannot_meet(cli, tmp_path):
     tuned = results["tuned"]
     assert tuned["gains"]["kd"] == 0.0 and tuned["gains"]["kp"] <= 2 and tuned["gains"]["ki"] <= 2
     assert tuned["relative_gap"] > 0.1 and not tuned["meets_spec"]
-
-
-def test_shipped_autopilot_case_passes_its_checks(cli, tmp_path):
-    result = cli("run", CONFIGS / "autopilot.yaml", "--no-plots")
-    assert result.exit_code == 0, result.output
-    assert result.stdout.startswith("PASS autopilot: tuned Kp 0, Ki 11.4605, Kd 2.00575")
 
 
 def test_rerun_into_an_existing_folder_overwrites(cli, tmp_path):

@@ -1,4 +1,4 @@
-"""Pitch autopilot: the model, exact step metrics and margins, the relative gap, the tuner.
+"""The PID evaluation and tuner: exact step metrics and margins, the relative gap, the tuner.
 
 The independent reference is python-control (a test-only dependency): its ``step_info`` on a
 dense grid, its ``stability_margins`` and its closed-loop poles; the relative gap is checked
@@ -13,94 +13,19 @@ import math
 import control as ct
 import numpy as np
 import pytest
-import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import simpson
 from scipy.optimize import brentq
 
 from flightsim.analysis import lti
-from flightsim.cases import case_from_mapping, default_case
+from flightsim.cases import default_case
 from flightsim.models.autopilot import pid
 from flightsim.models.autopilot.case import Tuning
-from flightsim.models.autopilot.equations import (
-    Gains,
-    Plant,
-    Polynomial,
-    Specification,
-    closed_loop,
-    controller_tf,
-    damping_ratio,
-    loop_tf,
-)
+from flightsim.models.autopilot.equations import Gains, Plant, Polynomial
 from flightsim.models.linear import STABILITY_MARGIN
 from flightsim.output import json_text
-from flightsim.schema import convert, to_plain
-
-PLANT = Plant()
-SPEC = Specification()
-START = Gains(50.0, 10.0, 5.0, 100.0)
-K_DC = 3.0 / 50.0  # the plant's DC gain, 3 / (10 * 5)
-
-# Gains of every kind: the source's, PI, PD, P only, ID only, slow, near the tuned optimum.
-GAINS = [
-    START,
-    Gains(20.0, 5.0, 1.0, 100.0),
-    Gains(10.0, 0.0, 0.0, 100.0),
-    Gains(5.0, 11.9851, 4.3389, 100.0),
-    Gains(0.0, 11.46, 2.0, 100.0),
-    Gains(8.0, 2.0, 0.0, 100.0),
-    Gains(30.0, 0.0, 3.0, 20.0),
-]
-IDS = ["source", "pid", "p", "original_ki_kd", "id", "pi", "pd_n20"]
-
-
-def reference_loop(g: Gains, plant_num=(3.0,), plant_den=None):
-    """python-control's closed loop for gains ``g``, built from the textbook formulas."""
-    s = ct.tf("s")
-    plant_den = np.polymul([1, 10], [1, 2, 5]) if plant_den is None else plant_den
-    plant = ct.tf(list(plant_num), list(plant_den))
-    c = g.kp + (g.ki / s if g.ki else 0) + (g.kd * g.n * s / (s + g.n) if g.kd else 0)
-    loop = c * plant
-    return loop, ct.feedback(loop, 1)
-
-
-def test_plant_defaults_are_the_source():
-    assert PLANT.numerator.coefficients.tolist() == [3.0]
-    assert PLANT.denominator.coefficients.tolist() == [1.0, 12.0, 25.0, 50.0]
-    assert PLANT.dc_gain == pytest.approx(K_DC, rel=1e-15)
-    assert sorted(PLANT.poles, key=lambda p: (p.real, p.imag)) == pytest.approx([-10, -1 - 2j, -1 + 2j])
-
-
-@pytest.mark.parametrize("s", [0.3j, 1 + 2j, -0.5 + 7j, 40.0])
-def test_realisations_are_the_transfer_functions(s):
-    p = PLANT.realisation()
-    g_ss = p.c @ np.linalg.solve(s * np.eye(p.order) - p.a, p.b)
-    assert g_ss == pytest.approx(3 / ((s + 10) * (s**2 + 2 * s + 5)), rel=1e-12)
-    for g in GAINS:
-        c_num, c_den = controller_tf(g)
-        c_formula = g.kp + (g.ki / s if g.ki else 0) + g.kd * g.n * s / (s + g.n)
-        assert np.polyval(c_num, s) / np.polyval(c_den, s) == pytest.approx(c_formula, rel=1e-12)
-        num, den = loop_tf(PLANT, g)
-        loop = np.polyval(num, s) / np.polyval(den, s)
-        cl = closed_loop(PLANT, g)
-        t_ss = cl.c @ np.linalg.solve(s * np.eye(cl.order) - cl.a, cl.b)
-        assert t_ss == pytest.approx(loop / (1 + loop), rel=1e-10)
-
-
-def test_zero_gains_leave_no_cancelled_states():
-    assert closed_loop(PLANT, Gains(1.0, 0.0, 0.0, 100.0)).order == 3
-    assert closed_loop(PLANT, Gains(1.0, 1.0, 0.0, 100.0)).order == 4
-    assert closed_loop(PLANT, Gains(1.0, 0.0, 1.0, 100.0)).order == 4
-    assert closed_loop(PLANT, START).order == 5
-
-
-@pytest.mark.parametrize("g", GAINS, ids=IDS)
-def test_poles_agree_with_python_control(g):
-    _, t = reference_loop(g)
-    ours = np.sort_complex(closed_loop(PLANT, g).poles)
-    theirs = np.sort_complex(t.poles())
-    assert ours == pytest.approx(theirs, rel=1e-9, abs=1e-9)
+from tests.models.autopilot.loops import GAINS, IDS, K_DC, PLANT, SPEC, START, reference_loop
 
 
 @pytest.mark.parametrize("g", GAINS, ids=IDS)
@@ -139,14 +64,6 @@ def test_margins_agree_with_python_control(g):
         assert m.gain_crossover_radps == pytest.approx(wgc, rel=1e-9)
 
 
-def test_margins_known_answer_and_infinite_gain_margin():
-    """L = 2 / (s + 1): |L| = 1 at w = sqrt(3), phase -60 deg; the phase never reaches -180."""
-    m = lti.margins(np.array([2.0]), np.array([1.0, 1.0]))
-    assert m.gain_margin_db is None and m.phase_crossover_radps is None
-    assert m.gain_crossover_radps == pytest.approx(math.sqrt(3), rel=1e-13)
-    assert m.phase_margin_deg == pytest.approx(120.0, rel=1e-12)
-
-
 @pytest.mark.parametrize("kp", [0.5, 2.0, 10.0, 40.0])
 def test_p_only_steady_state_error_is_one_over_one_plus_k_kp(kp):
     e = pid.evaluate(PLANT, Gains(kp, 0.0, 0.0, 100.0), SPEC)
@@ -166,93 +83,6 @@ def test_integral_action_gives_zero_steady_state_error(g):
     e = pid.evaluate(PLANT, g, SPEC)
     assert e.steady_state_error_pct < 1e-12
     assert e.metrics.final_value == pytest.approx(1.0, abs=1e-14)
-
-
-@pytest.mark.parametrize("overshoot", [0.5, 5.0, 20.0, 60.0])
-def test_reference_model_overshoots_by_exactly_the_specified_percentage(overshoot):
-    spec = Specification(max_overshoot_pct=overshoot, tau_s=2.0)
-    zeta = spec.zeta
-    assert math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)) == pytest.approx(overshoot / 100, rel=1e-14)
-    m = lti.step_metrics(spec.reference_model())
-    assert m.overshoot_pct == pytest.approx(overshoot, rel=1e-10)
-    # The textbook peak time pi / (wn sqrt(1 - zeta^2)), with wn = 1 / tau.
-    assert m.peak_time_s == pytest.approx(math.pi * 2.0 / math.sqrt(1 - zeta**2), rel=1e-10)
-
-
-def test_five_percent_damping_and_the_critically_damped_limit():
-    assert damping_ratio(5.0) == pytest.approx(0.6901067305598216, rel=1e-15)
-    assert damping_ratio(0.0) == 1.0
-    m = lti.step_metrics(Specification(max_overshoot_pct=0.0).reference_model())
-    assert m.overshoot_pct == pytest.approx(0.0, abs=1e-9)
-    # Critically damped, wn = 1: y = 1 - (1 + t) exp(-t) reaches 0.98 at the settling time.
-    t = m.settling_time_s
-    assert 1 - (1 + t) * math.exp(-t) == pytest.approx(0.98, abs=1e-12)
-
-
-def test_settling_time_is_the_last_exit_from_the_two_percent_band():
-    system = closed_loop(PLANT, START)
-    m = lti.step_metrics(system)
-    r = lti.step_response(system)
-    assert abs(r.at(m.settling_time_s) - m.final_value) == pytest.approx(0.02 * m.final_value, abs=1e-12)
-    later = r.t > m.settling_time_s + 1e-9
-    assert np.all(np.abs(r.y[later] - m.final_value) <= 0.02 * m.final_value)
-    before = r.t < m.settling_time_s
-    assert np.max(np.abs(r.y[before][-50:] - m.final_value)) > 0.02 * m.final_value
-
-
-def test_step_metrics_do_not_depend_on_the_sampling_grid(monkeypatch):
-    system = closed_loop(PLANT, START)
-    base = lti.step_metrics(system)
-    original = lti.sampling_plan
-
-    def scaled(factor):
-        """The same segments, each with about ``factor`` times the step."""
-
-        def plan(*args, **kwargs):
-            segments = []
-            for s in original(*args, **kwargs):
-                count = max(1, round(s.count / factor))
-                segments.append(lti.Segment(s.start, (s.end - s.start) / count, count))
-            return segments
-
-        return plan
-
-    for factor in (0.31, 2.7):
-        monkeypatch.setattr(lti, "sampling_plan", scaled(factor))
-        other = lti.step_metrics(system)
-        assert other.samples != base.samples
-        for name in ("overshoot_pct", "rise_time_s", "settling_time_s", "peak", "peak_time_s"):
-            assert getattr(other, name) == pytest.approx(getattr(base, name), rel=1e-10), name
-
-
-@pytest.mark.parametrize("g", GAINS, ids=IDS)
-def test_matrix_exponential_agrees_with_scipy(g):
-    m = closed_loop(PLANT, g).augmented()
-    for t in (1e-4, 0.01, 0.7, 13.0):
-        expected = scipy.linalg.expm(m * t)
-        assert lti.expm(m * t) == pytest.approx(expected, rel=1e-11, abs=1e-12 * np.abs(expected).max())
-
-
-def test_a_slow_tail_does_not_coarsen_the_fast_start():
-    """Ki = 1e-3 adds a mode with a time constant of days to a loop that peaks at 0.7 s."""
-    g = Gains(50.0, 1e-3, 5.0, 100.0)
-    m = pid.evaluate(PLANT, g, SPEC).metrics
-    assert m.horizon_s > 1e5 and m.samples < 10_000
-    _, t = reference_loop(g)
-    dt = 1e-4
-    time, y = ct.step_response(t, T=np.arange(0.0, 5.0, dt))
-    assert m.peak == pytest.approx(np.max(y), abs=1e-6)
-    assert m.peak_time_s == pytest.approx(time[np.argmax(y)], abs=dt)
-    assert m.overshoot_pct == pytest.approx(100 * (np.max(y) - 1), abs=1e-4)
-
-
-def test_sampled_response_is_exact():
-    g = Gains(20.0, 5.0, 1.0, 100.0)
-    _, t = reference_loop(g)
-    r = lti.StepResponse(closed_loop(PLANT, g), lti.uniform(10.0, 0.05))
-    _, y = ct.step_response(t, T=r.t)
-    assert r.y == pytest.approx(y, abs=1e-12)
-    assert r.at(3.14159) == pytest.approx(ct.step_response(t, T=[0, 3.14159]).outputs[-1], abs=1e-12)
 
 
 @pytest.mark.parametrize("g", [START, Gains(0.0, 11.46, 2.0, 100.0), Gains(5.0, 11.9851, 4.3389, 100.0)])
@@ -336,30 +166,6 @@ def test_any_gains_give_a_stable_verdict_or_unstable_with_nulls(kp, ki, kd, n):
     else:
         assert e.steady_state_error_pct == pytest.approx(100 / (1 + K_DC * kp), rel=1e-9)
     assert plain["meets_spec"] == all(r["passed"] for r in plain["requirements"].values())
-
-
-def test_autopilot_case_round_trips_through_plain_data():
-    case = default_case("autopilot")
-    assert case_from_mapping(to_plain(case), "round-trip") == case
-    flat = case_from_mapping({"model": "autopilot", "plant": {"denominator": [1, 12, 25, 50]}}, "f.yaml")
-    assert case_from_mapping(to_plain(flat), "round-trip") == flat
-    assert to_plain(flat)["plant"]["denominator"] == [1.0, 12.0, 25.0, 50.0]
-
-
-def test_plant_as_coefficients_or_factors_is_the_same_plant():
-    factored = convert(Polynomial, [[1, 10], [1, 2, 5]], ("denominator",))
-    flat = convert(Polynomial, [1, 12, 25, 50], ("denominator",))
-    assert factored.coefficients.tolist() == flat.coefficients.tolist()
-    assert factored.to_plain() == [[1.0, 10.0], [1.0, 2.0, 5.0]] and flat.to_plain() == [
-        1.0,
-        12.0,
-        25.0,
-        50.0,
-    ]
-
-
-# ---------------------------------------------------------------------------------------------
-# The tuner
 
 
 @pytest.fixture(scope="module")

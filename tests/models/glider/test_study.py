@@ -1,4 +1,4 @@
-"""Glider physics: hand-computed derivatives, steady glide h·L/D, convergence, CL optimum."""
+"""Glider flights and CL sweeps: steady glide h·L/D, convergence, the source's answer, the CL optimum."""
 
 from __future__ import annotations
 
@@ -12,47 +12,12 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from flightsim.cases import Simulation
-from flightsim.integrate import per_case
 from flightsim.models.glider import equations as model
 from flightsim.models.glider import study as glide
-from flightsim.schema import Invalid
 
 P = model.GliderParams()
 Y0 = model.GliderInitial()
 DEFAULTS = Simulation(t_final=3600.0, output_step=0.1)
-
-
-def test_rhs_matches_hand_computation():
-    vx, vh = 50.0, -4.0
-    v2, gamma = vx**2 + vh**2, math.atan(vh / vx)
-    cd = 0.035 + 0.04681 * 0.81
-    expected = [
-        0.0153 * v2 * (-cd * math.cos(gamma) - 0.9 * math.sin(gamma)),
-        0.0153 * v2 * (0.9 * math.cos(gamma) - cd * math.sin(gamma)) - 32.17,
-        vh,
-        vx,
-    ]
-    assert model.rhs(0.0, np.array([vx, vh, 1000.0, 5.0]), P) == pytest.approx(expected, rel=1e-14)
-
-
-def test_rhs_broadcasts_over_cases_and_parameter_arrays():
-    y = np.array([[51.0, 40.0, 20.0], [0.0, -3.0, 1.0], [2000.0, 900.0, 5.0], [0.0, 10.0, 7.0]])
-    cl = np.array([0.9, 0.6, 2.0])
-    stacked = model.rhs(0.0, y, per_case(P, cl=cl))
-    assert stacked.shape == (4, 3)
-    for j in range(3):
-        single = model.rhs(0.0, y[:, j], dataclasses.replace(P, cl=float(cl[j])))
-        assert stacked[:, j] == pytest.approx(single, rel=1e-15)
-
-
-def test_per_case_values_are_validated():
-    with pytest.raises(Invalid, match="`cl` must be <= 3"):
-        per_case(P, cl=[0.5, 4.0])
-
-
-def test_atan2_matches_the_sources_arctan_where_vx_is_positive():
-    y = np.array([30.0, -2.0, 1.0, 0.0])
-    assert model.flight_path_angle(y) == pytest.approx(math.atan(-2.0 / 30.0), rel=1e-15)
 
 
 @pytest.mark.parametrize("cl", [0.5, 0.9, 1.4])
@@ -93,14 +58,6 @@ def test_source_case_answer():
     assert flight.t_at_land_distance_s == pytest.approx(415.892121, abs=1e-5)
     assert flight.t_touchdown_s == pytest.approx(514.444640, abs=1e-5)
     assert flight.x_touchdown_ft == pytest.approx(24740.1848, abs=1e-3)
-
-
-def test_analytic_best_glide_is_the_maximum_of_cl_over_cd():
-    cl_star, ld_max = model.best_glide(P)
-    cl = np.linspace(0.2, 2.0, 200001)
-    ratio = cl / (P.cd0 + P.k_induced * cl**2)
-    assert cl_star == pytest.approx(cl[np.argmax(ratio)], abs=1e-4)
-    assert ld_max == pytest.approx(ratio.max(), rel=1e-10)
 
 
 def independent_range(cl: float) -> float:

@@ -1,0 +1,108 @@
+"""`flightsim run` over case files and folders: exit codes, the index, `--jobs`, the shipped configs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from tests.conftest import CONFIGS, files_under
+
+
+def write_case(folder, name, expect):
+    (folder / f"{name}.yaml").write_text(
+        f"model: glider\nname: {name}\nsimulation: {{output_step: 1.0}}\nexpect:\n{expect}"
+    )
+
+
+def test_run_exit_0_when_every_check_passes(cli, tmp_path):
+    cases = tmp_path / "cases"
+    cases.mkdir()
+    write_case(cases, "a", "  reaches_land: true\n")
+    write_case(cases, "b", "  t_touchdown_s: {min: 500, max: 520}\n")
+    result = cli("run", cases, "--no-plots")
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.strip().splitlines()
+    assert len(lines) == 2 and lines[0].startswith("PASS a:") and lines[1].startswith("PASS b:")
+    index = json.loads((tmp_path / "out" / "index.json").read_text())
+    assert [c["name"] for c in index["cases"]] == ["a", "b"]
+    assert all(c["status"] == "passed" and c["exit_code"] == 0 for c in index["cases"])
+    assert files_under(tmp_path / "out" / "a") == ["summary.json", "timeseries.csv"]
+    summary = json.loads((tmp_path / "out" / "a" / "summary.json").read_text())
+    assert summary["expect"] == [
+        {"path": "reaches_land", "passed": True, "detail": "expected true, got true"}
+    ]
+
+
+def test_run_exit_1_says_which_check_failed_and_by_how_much(cli, tmp_path):
+    write_case(tmp_path, "seed", "  t_touchdown_s: {value: 515.549, tol: 0.1}\n")
+    write_case(tmp_path, "fine", "  reaches_land: true\n")
+    result = cli("run", tmp_path / "seed.yaml", tmp_path / "fine.yaml", "--no-plots")
+    assert result.exit_code == 1
+    first, second = result.stdout.strip().splitlines()
+    assert first.startswith("FAIL seed:") and "`t_touchdown_s`" in first and "1.1 from 515.549" in first
+    assert second.startswith("PASS fine:")
+    index = json.loads((tmp_path / "out" / "index.json").read_text())
+    assert [c["status"] for c in index["cases"]] == ["failed", "passed"]
+
+
+def test_run_exit_2_runs_nothing_when_one_file_is_bad(cli, tmp_path):
+    write_case(tmp_path, "good", "  reaches_land: true\n")
+    (tmp_path / "zbad.yaml").write_text("model: glider\nsimulation: {t_final: -1}\n")
+    result = cli("run", tmp_path, "--no-plots")
+    assert result.exit_code == 2
+    assert "zbad.yaml" in result.stderr and "`simulation.t_final`" in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_run_refuses_two_cases_with_one_name(cli, tmp_path):
+    write_case(tmp_path, "same", "  reaches_land: true\n")
+    (tmp_path / "other.yaml").write_text("model: glider\nname: same\n")
+    result = cli("run", tmp_path, "--no-plots")
+    assert result.exit_code == 2 and "'same' is also the name of" in result.stderr
+
+
+def test_run_exit_3_on_numerical_failure(cli, tmp_path, broken_rhs):
+
+    write_case(tmp_path, "nan", "  reaches_land: true\n")
+    broken_rhs("glider", lambda t, y, p: np.full(4, np.nan))
+    result = cli("run", tmp_path / "nan.yaml", "--no-plots")
+    assert result.exit_code == 3
+    assert result.stdout.startswith("ERROR nan:") and "non-finite" in result.stdout
+    assert files_under(tmp_path / "out") == ["index.json"]
+
+
+def test_run_jobs_gives_the_same_lines_in_the_same_order(cli, tmp_path):
+    for name in ("c1", "c2", "c3"):
+        write_case(tmp_path, name, "  reaches_land: true\n")
+    serial = cli("run", tmp_path, "--no-plots", "--out", "serial")
+    parallel = cli("run", tmp_path, "--no-plots", "--out", "parallel", "--jobs", "2")
+    assert parallel.exit_code == serial.exit_code == 0
+
+    def strip(text):
+        return [line.split(";")[0] for line in text.splitlines()]
+
+    assert strip(parallel.stdout) == strip(serial.stdout)
+
+
+@pytest.mark.parametrize(
+    "config",
+    [*sorted(CONFIGS.glob("glider*.yaml")), CONFIGS / "b727_beta_dispersion.yaml"],
+    ids=lambda p: p.name,
+)
+def test_shipped_glider_configs_pass_their_checks(cli, config):
+    result = cli("run", config, "--no-plots")
+    assert result.exit_code == 0, result.output
+
+
+@pytest.mark.parametrize("config", sorted(CONFIGS.glob("b727*.yaml")), ids=lambda p: p.name)
+def test_shipped_b727_configs_pass_their_checks(cli, config):
+    result = cli("run", config, "--no-plots")
+    assert result.exit_code == 0, result.output
+
+
+def test_shipped_autopilot_case_passes_its_checks(cli, tmp_path):
+    result = cli("run", CONFIGS / "autopilot.yaml", "--no-plots")
+    assert result.exit_code == 0, result.output
+    assert result.stdout.startswith("PASS autopilot: tuned Kp 0, Ki 11.4605, Kd 2.00575")
