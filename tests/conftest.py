@@ -1,4 +1,9 @@
-"""Shared fixtures: the repository's paths and a helper to run the CLI in-process."""
+"""Shared fixtures: the repository's paths, a helper to run the CLI in-process, the default tune.
+
+``default_tune`` tunes the default autopilot case (4-12 s) once per session; tests that need
+its answer take the fixture, and CLI tests that run a command tuning those very inputs take
+``reuse_default_tune`` so the command hands its tuner call to the same answer.
+"""
 
 from __future__ import annotations
 
@@ -43,3 +48,40 @@ def broken_rhs(monkeypatch):
 def files_under(folder: Path) -> list[str]:
     """Every file below ``folder`` (hidden ones included), relative, sorted."""
     return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+@pytest.fixture(scope="session")
+def default_tune():
+    """The default autopilot case evaluated and tuned, once per session: ``flightsim.tune_pid()``.
+
+    A :class:`flightsim.api.Result`: ``.results`` is ``summary.json``'s results, ``.study.data``
+    the :class:`~flightsim.models.autopilot.study.Tune` (``.tuning`` the tuner's answer).
+    """
+    import flightsim
+
+    return flightsim.tune_pid()
+
+
+@pytest.fixture
+def reuse_default_tune(default_tune, monkeypatch):
+    """``pid.tune`` called with exactly the default case's inputs returns the session's answer.
+
+    For CLI tests whose subject is what a command prints and writes (``flightsim tune-pid``,
+    ``flightsim run configs/autopilot.yaml``): the command runs whole, only the optimiser's
+    seconds for inputs this session has already tuned are skipped. Any other input, or an
+    input the command got wrong, runs the real tuner. The tuner is deterministic
+    (``test_tuner_is_deterministic``), so the answer is the one the command would compute.
+    """
+    from flightsim.models.autopilot import pid
+
+    case = default_tune.case
+    key = (case.plant, case.controller.gains, case.specification, case.tuning)
+    real = pid.tune
+    calls = []
+
+    def tune(*args, **kwargs):
+        calls.append(args == key and not kwargs)
+        return default_tune.study.data.tuning if calls[-1] else real(*args, **kwargs)
+
+    monkeypatch.setattr(pid, "tune", tune)
+    return calls

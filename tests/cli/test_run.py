@@ -102,7 +102,8 @@ def test_shipped_b727_configs_pass_their_checks(cli, config):
     assert result.exit_code == 0, result.output
 
 
-def test_shipped_autopilot_case_passes_its_checks(cli, tmp_path):
+def test_shipped_autopilot_case_passes_its_checks(cli, tmp_path, reuse_default_tune):
     result = cli("run", CONFIGS / "autopilot.yaml", "--no-plots")
     assert result.exit_code == 0, result.output
+    assert reuse_default_tune == [True]  # the file's case is the default case: tuned once a session
     assert result.stdout.startswith("PASS autopilot: tuned Kp 0, Ki 11.4605, Kd 2.00575")

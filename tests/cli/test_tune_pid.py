@@ -43,9 +43,10 @@ def table_row(stdout: str, name: str) -> list[str]:
     return line[len(name) :].split()
 
 
-def test_tune_pid_default_answers_and_writes_the_contract(cli, tmp_path):
+def test_tune_pid_default_answers_and_writes_the_contract(cli, tmp_path, reuse_default_tune):
     result = cli("tune-pid")
     assert result.exit_code == 0, result.output
+    assert reuse_default_tune == [True]  # the command tuned the default case's inputs, once
     out = tmp_path / "out" / "autopilot"
     assert files_under(out) == ["bode.png", "step_response.csv", "step_response.png", "summary.json"]
     # The table: each requirement with its limit, then value and verdict for each set of gains.

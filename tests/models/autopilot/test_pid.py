@@ -168,10 +168,10 @@ def test_any_gains_give_a_stable_verdict_or_unstable_with_nulls(kp, ki, kd, n):
     assert plain["meets_spec"] == all(r["passed"] for r in plain["requirements"].values())
 
 
-@pytest.fixture(scope="module")
-def tuned():
-    case = default_case("autopilot")
-    return pid.tune(case.plant, case.controller.gains, case.specification, case.tuning)
+@pytest.fixture
+def tuned(default_tune):
+    """The tuner's answer for the default case (tuned once per session, tests/conftest.py)."""
+    return default_tune.study.data.tuning
 
 
 def test_tuned_gains_meet_every_hard_limit_when_resimulated_independently(tuned):
