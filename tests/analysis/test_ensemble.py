@@ -3,19 +3,18 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from flightsim.analysis import ensemble
+from tests.references import ref
 
 
 def test_wilson_interval_known_values():
     none = ensemble.probability(np.zeros(10, dtype=bool))
     assert none["value"] == 0 and none["ci95_low"] == 0
-    assert none["ci95_high"] == pytest.approx(0.2775, abs=1e-4)
+    assert none["ci95_high"] == ref("ensemble.wilson.none_of_10.ci95_high").approx()
     half = ensemble.probability(np.array([True, False] * 50))
-    assert half["ci95_low"] == pytest.approx(0.4038, abs=1e-4) and half["ci95_high"] == pytest.approx(
-        0.5962, abs=1e-4
-    )
+    assert half["ci95_low"] == ref("ensemble.wilson.half_of_100.ci95_low").approx()
+    assert half["ci95_high"] == ref("ensemble.wilson.half_of_100.ci95_high").approx()
 
 
 def test_distribution_skips_missing_values():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -10,6 +11,7 @@ import pytest
 from flightsim.models import columns
 from flightsim.models.b727 import equations as model
 from tests.conftest import CONFIGS, files_under
+from tests.references import ref
 
 COLUMNS = "t_s,u_ftps,alpha_rad,q_radps,p_radps,r_radps,beta_rad,theta_rad,phi_rad,psi_rad,x_ft,y_ft,h_ft"
 FIGURES = [
@@ -32,7 +34,11 @@ def test_case_a_answers_and_writes_the_contract(cli, tmp_path):
     assert result.exit_code == 0, result.output
     out = tmp_path / "out" / "b727_alpha"  # the scenario: the source's case (a)
     assert "from trim perturbed by alpha_rad = 0.1, no control input, over 10 s" in result.stdout
-    assert "8,419.0 ft downrange and on track, at h = 26,292.6 ft (707.4 ft below trim)" in result.stdout
+    x, h = ref("b727.alpha.final.x_ft").value, ref("b727.alpha.final.h_ft").value
+    below = 27_000.0 - h  # trim altitude h0
+    assert (
+        f"{x:,.1f} ft downrange and on track, at h = {h:,.1f} ft ({below:.1f} ft below trim)" in result.stdout
+    )
     assert "heading psi = 0.0000 rad" in result.stdout
     for name in ("short_period", "phugoid", "dutch_roll", "roll_subsidence", "spiral"):
         assert name in result.stdout
@@ -47,10 +53,8 @@ def test_case_a_answers_and_writes_the_contract(cli, tmp_path):
     for name in columns(model.STATES):
         assert final[name] == pytest.approx(data[name][-1], rel=1e-14, abs=1e-300), name
     assert final["t_s"] == 10.0 and data["t_s"][0] == 0.0 and np.allclose(np.diff(data["t_s"]), 0.05)
-    assert final["u_ftps"] == pytest.approx(25.4679, abs=1e-4)
-    assert final["x_ft"] == pytest.approx(8418.97, abs=0.01) and final["h_ft"] == pytest.approx(
-        26292.6, abs=0.1
-    )
+    for name in ("u_ftps", "x_ft", "h_ft"):
+        assert final[name] == ref(f"b727.alpha.final.{name}").approx(), name
     assert [m["name"] for m in results["modes"]] == [
         "short_period",
         "phugoid",
@@ -69,9 +73,10 @@ def test_beta0_alone_is_case_b_over_its_1500_s(cli, tmp_path):
     assert result.exit_code == 0, result.output
     final = summary(tmp_path / "out" / "b727_beta")["results"]["final"]
     assert final["t_s"] == 1500.0
-    assert final["psi_rad"] == pytest.approx(-0.4648, abs=1e-4)
-    assert final["y_ft"] == pytest.approx(-492_443, abs=1)
-    assert "492,442.9 ft to the left" in result.stdout and "(-26.63 deg)" in result.stdout
+    assert final["psi_rad"] == ref("b727.beta.final.psi_rad").approx()
+    assert final["y_ft"] == ref("b727.beta.final.y_ft").approx()
+    y, psi = ref("b727.beta.final.y_ft").value, ref("b727.beta.final.psi_rad").value
+    assert f"{-y:,.1f} ft to the left" in result.stdout and f"({math.degrees(psi):.2f} deg)" in result.stdout
 
 
 def test_t_final_and_config_keep_their_span(cli, tmp_path):

@@ -8,6 +8,7 @@ import pytest
 
 from flightsim import __version__
 from tests.conftest import files_under
+from tests.references import ref
 
 GLIDER_COLUMNS = "t_s,x_ft,h_ft,vx_ftps,vh_ftps,v_ftps,gamma_rad"
 SWEEP_COLUMNS = ["cl", "cd", "t_touchdown_s", "x_touchdown_ft", "reaches_land"]
@@ -17,7 +18,12 @@ def test_glider_default_answers_the_question_and_writes_the_contract(cli, tmp_pa
     result = cli("glider")
     assert result.exit_code == 0, result.output
     assert "reaches the land" in result.stdout
-    assert "415.892 s" in result.stdout and "514.445 s" in result.stdout and "24,740.2 ft" in result.stdout
+    for name, shown in (
+        ("t_at_land_distance_s", "{:.3f} s"),
+        ("t_touchdown_s", "{:.3f} s"),
+        ("x_touchdown_ft", "{:,.1f} ft"),
+    ):
+        assert shown.format(ref(f"glider.flight.{name}").value) in result.stdout, name  # 415.892 s ...
     out = tmp_path / "out" / "glider"
     assert files_under(out) == [
         "altitude_range_vs_time.png",

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import CONFIGS, files_under
+from tests.references import ref
 
 
 def write_case(folder, name, expect):
@@ -106,4 +107,5 @@ def test_shipped_autopilot_case_passes_its_checks(cli, tmp_path, reuse_default_t
     result = cli("run", CONFIGS / "autopilot.yaml", "--no-plots")
     assert result.exit_code == 0, result.output
     assert reuse_default_tune == [True]  # the file's case is the default case: tuned once a session
-    assert result.stdout.startswith("PASS autopilot: tuned Kp 0, Ki 11.4605, Kd 2.00575")
+    kp, ki, kd = (ref(f"autopilot.tuned.gains.{k}").value for k in ("kp", "ki", "kd"))
+    assert result.stdout.startswith(f"PASS autopilot: tuned Kp {kp:.6g}, Ki {ki:.6g}, Kd {kd:.6g}")

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import CONFIGS, files_under
+from tests.references import ref
 
 CSV_COLUMNS = ["t_s", "theta_ref", "theta_initial", "theta_tuned", "theta_model"]
 RESULT_KEYS = {
@@ -25,6 +26,11 @@ RESULT_KEYS = {
 }
 
 
+# The numbers as the table prints them (tests/references.yaml): 17.072, 1.862, 8.243.
+INITIAL_OVERSHOOT = f"{ref('autopilot.initial.overshoot_pct').value:.3f}"
+TUNED_OVERSHOOT = f"{ref('autopilot.tuned.overshoot_pct').value:.3f}"
+TUNED_GAP = f"{100 * ref('autopilot.tuned.relative_gap').value:.3f}"
+TUNED_GAINS = ",".join(repr(ref(f"autopilot.tuned.gains.{k}").value) for k in ("kp", "ki", "kd"))
 # A quick tuning for tests that are not about the tuner's reach.
 QUICK = ("--set", "tuning.starts=1", "--set", "tuning.max_evaluations=300")
 
@@ -54,14 +60,14 @@ def test_tune_pid_default_answers_and_writes_the_contract(cli, tmp_path, reuse_d
         "<=",
         "5",
         "%",
-        "17.072",
+        INITIAL_OVERSHOOT,
         "%",
         "FAIL",
-        "1.862",
+        TUNED_OVERSHOOT,
         "%",
         "PASS",
     ]
-    assert table_row(result.stdout, "relative gap to the model")[-3:] == ["8.243", "%", "PASS"]
+    assert table_row(result.stdout, "relative gap to the model")[-3:] == [TUNED_GAP, "%", "PASS"]
     assert table_row(result.stdout, "closed-loop stable") == ["required", "yes", "PASS", "yes", "PASS"]
     assert table_row(result.stdout, "meets the specification") == ["no", "yes"]
     assert "the tuned gains meet the specification" in result.stdout
@@ -86,23 +92,27 @@ def test_tune_pid_default_answers_and_writes_the_contract(cli, tmp_path, reuse_d
 def test_no_tune_evaluates_only_and_exits_1_when_the_gains_miss(cli, tmp_path):
     result = cli("tune-pid", "--no-tune", "--no-plots")
     assert result.exit_code == 1, result.output
-    assert "do not meet the specification" in result.stdout and "overshoot 17.072 % > 5 %" in result.stdout
+    assert (
+        "do not meet the specification" in result.stdout
+        and f"overshoot {INITIAL_OVERSHOOT} % > 5 %" in result.stdout
+    )
     assert "tuned gains" not in result.stdout
     out = tmp_path / "out" / "autopilot"
     assert files_under(out) == ["step_response.csv", "summary.json"]
     results = strict_json(out / "summary.json")["results"]
     assert results["tuned"] is None and results["tuning"] is None
+    assert results["initial"]["relative_gap"] == ref("autopilot.initial.relative_gap").approx()
     assert results["meets_spec"] is False
     data = np.genfromtxt(out / "step_response.csv", delimiter=",", names=True)
     assert np.all(np.isnan(data["theta_tuned"]))  # the column is there, its cells empty
 
 
 def test_given_gains_evaluated_without_tuning_exit_0_when_they_meet(cli, tmp_path):
-    result = cli("tune-pid", "--gains", "0,11.46048,2.005748", "--no-tune", "--no-plots")
+    result = cli("tune-pid", "--gains", TUNED_GAINS, "--no-tune", "--no-plots")
     assert result.exit_code == 0, result.output
     results = strict_json(tmp_path / "out" / "autopilot" / "summary.json")["results"]
-    assert results["initial"]["gains"]["ki"] == 11.46048
-    assert results["initial"]["relative_gap"] == pytest.approx(0.0824347, abs=1e-7)
+    assert results["initial"]["gains"]["ki"] == ref("autopilot.tuned.gains.ki").value
+    assert results["initial"]["relative_gap"] == ref("autopilot.tuned.relative_gap").approx(abs=1e-7)
 
 
 def test_unstable_gains_report_unstable_with_null_metrics(cli, tmp_path):
@@ -130,11 +140,12 @@ def test_infeasible_specification_exits_1_with_the_best_compromise(cli, tmp_path
     result = cli("tune-pid", "--no-plots", "--set", "specification.max_relative_gap=0.05", *QUICK)
     assert result.exit_code == 1, result.output
     assert "the specification cannot be met within the gain bounds" in result.stdout
-    assert "relative gap to the reference model 8.243 % > 5 %" in result.stdout
+    assert f"relative gap to the reference model {TUNED_GAP} % > 5 %" in result.stdout
     results = strict_json(tmp_path / "out" / "autopilot" / "summary.json")["results"]
     assert results["tuned"]["meets_spec"] is False
     assert results["tuned"]["requirements"]["overshoot_pct"]["passed"] is True
-    assert results["tuned"]["relative_gap"] == pytest.approx(0.0824347, abs=1e-6)
+    quick = ref("autopilot.tuned.relative_gap").approx(abs=1e-6)  # QUICK stops short of the optimum
+    assert results["tuned"]["relative_gap"] == quick
 
 
 def test_a_hard_limit_the_bounds_cannot_meet(cli, tmp_path):

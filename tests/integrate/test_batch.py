@@ -13,6 +13,7 @@ from flightsim.integrate import Settings, per_case, simulate, simulate_batch, ta
 from flightsim.models.glider import equations as model
 from flightsim.models.glider import study as glide
 from flightsim.studies import flight
+from tests.references import ref
 
 NAMES = models.columns(model.STATES)
 EVENTS = flight.events(models.get("glider").ode)
@@ -82,7 +83,7 @@ def test_events_that_never_fire_are_nan_not_garbage():
     batch = glider_batch([0.1, 0.9])
     t_land, y_land = batch.first("land_distance")
     assert np.isnan(t_land[0]) and np.isnan(y_land[:, 0]).all()
-    assert t_land[1] == pytest.approx(415.892121, abs=1e-5)
+    assert t_land[1] == ref("glider.flight.t_at_land_distance_s").approx()
     assert (batch.events["land_distance"].case == 1).all()
 
 

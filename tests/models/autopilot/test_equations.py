@@ -19,6 +19,7 @@ from flightsim.models.autopilot.equations import (
 )
 from flightsim.schema import convert
 from tests.models.autopilot.loops import GAINS, IDS, K_DC, PLANT, START, reference_loop
+from tests.references import ref
 
 
 def test_plant_defaults_are_the_source():
@@ -71,7 +72,7 @@ def test_reference_model_overshoots_by_exactly_the_specified_percentage(overshoo
 
 
 def test_five_percent_damping_and_the_critically_damped_limit():
-    assert damping_ratio(5.0) == pytest.approx(0.6901067305598216, rel=1e-15)
+    assert damping_ratio(5.0) == ref("autopilot.reference_model.zeta").approx()
     assert damping_ratio(0.0) == 1.0
     m = lti.step_metrics(Specification(max_overshoot_pct=0.0).reference_model())
     assert m.overshoot_pct == pytest.approx(0.0, abs=1e-9)

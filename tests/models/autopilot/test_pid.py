@@ -26,6 +26,7 @@ from flightsim.models.autopilot.equations import Gains, Plant, Polynomial
 from flightsim.models.linear import STABILITY_MARGIN
 from flightsim.output import json_text
 from tests.models.autopilot.loops import GAINS, IDS, K_DC, PLANT, SPEC, START, reference_loop
+from tests.references import ref
 
 
 @pytest.mark.parametrize("g", GAINS, ids=IDS)
@@ -195,9 +196,12 @@ def test_tuner_finds_the_best_match_not_merely_a_passing_one(tuned):
     """Every start reaches the same optimum, and no feasible step from it lowers the gap."""
     assert tuned.feasible and tuned.starts_at_best == len(tuned.runs) == 9
     best = pid.evaluate(PLANT, tuned.gains, SPEC).relative_gap
-    assert best == pytest.approx(0.0824347320, abs=1e-9)
+    assert best == ref("autopilot.tuned.relative_gap").approx()
+    assert tuned.gains.ki == ref("autopilot.tuned.gains.ki").approx()
+    assert tuned.gains.kd == ref("autopilot.tuned.gains.kd").approx()
     # The overshoot limit is not binding; kp sits on its lower bound 0.
-    assert tuned.gains.kp == 0.0 and tuned.at_bounds == ("kp at its lower bound 0",)
+    assert tuned.gains.kp == 0.0 == ref("autopilot.tuned.gains.kp").value
+    assert tuned.at_bounds == ("kp at its lower bound 0",)
     for name in ("kp", "ki", "kd"):
         for factor in (-1e-3, 1e-3):
             value = getattr(tuned.gains, name) + factor * max(getattr(tuned.gains, name), 1.0)
@@ -229,5 +233,5 @@ def test_tuner_respects_bounds_and_fixed_gains():
     e = pid.evaluate(PLANT, g, SPEC)
     # The overshoot limit binds: Kp = 0 would overshoot by 5.18 %, more than 5 %.
     assert e.metrics.overshoot_pct == pytest.approx(5.0, abs=1e-5)
-    assert g.kp == pytest.approx(0.0700374, abs=1e-5)
+    assert g.kp == ref("autopilot.fixed_ki_kd.tuned.gains.kp").approx()
     assert not e.meets_spec and e.relative_gap > SPEC.max_relative_gap

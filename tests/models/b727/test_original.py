@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from tests.conftest import ROOT
+from tests.references import ref
 
 
 @pytest.fixture(scope="module")
@@ -28,15 +29,14 @@ def bands(original):
 def test_only_rotating_the_perturbation_velocities_gives_the_originals_plot(bands):
     assert [name for name, band in bands.items() if band.like_the_original] == ["perturbation_velocities"]
     slip = bands["perturbation_velocities"]
-    assert slip.y_min_ft == pytest.approx(-59.5, abs=0.2) and slip.h_min_ft == pytest.approx(
-        26_996.34, abs=0.05
-    )
+    assert slip.y_min_ft == ref("b727.original.perturbation_velocities.y_min_ft").approx()
+    assert slip.h_min_ft == ref("b727.original.perturbation_velocities.h_min_ft").approx()
 
 
 def test_the_equations_themselves_give_a_turn_of_492_000_ft(bands):
     correct = bands["correct"]
-    assert correct.y_min_ft == pytest.approx(-492_443, abs=1)
-    assert correct.h_min_ft == pytest.approx(26_855.9, abs=0.1) and correct.h_max_ft == pytest.approx(
-        27_100.8, abs=0.1
-    )
+    # Flown at rtol = 1e-7, not the case's 1e-8: the references hold here to a looser tolerance.
+    assert correct.y_min_ft == ref("b727.beta.final.y_ft").approx(abs=1)  # the drift only grows
+    assert correct.h_min_ft == ref("b727.beta.extremes.h_ft.min").approx(abs=0.1)
+    assert correct.h_max_ft == ref("b727.beta.extremes.h_ft.max").approx(abs=0.1)
     assert correct.psi_final_rad == pytest.approx(bands["perturbation_velocities"].psi_final_rad, rel=1e-6)

@@ -11,6 +11,7 @@ import pytest
 from flightsim.integrate import per_case
 from flightsim.models.glider import equations as model
 from flightsim.schema import Invalid
+from tests.references import ref
 
 P = model.GliderParams()
 
@@ -54,3 +55,5 @@ def test_analytic_best_glide_is_the_maximum_of_cl_over_cd():
     ratio = cl / (P.cd0 + P.k_induced * cl**2)
     assert cl_star == pytest.approx(cl[np.argmax(ratio)], abs=1e-4)
     assert ld_max == pytest.approx(ratio.max(), rel=1e-10)
+    assert cl_star == ref("glider.sweep.analytic_best_cl").approx()
+    assert ld_max == ref("glider.sweep.analytic_max_glide_ratio").approx()

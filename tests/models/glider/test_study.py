@@ -14,6 +14,7 @@ from scipy.optimize import minimize_scalar
 from flightsim.cases import Simulation
 from flightsim.models.glider import equations as model
 from flightsim.models.glider import study as glide
+from tests.references import ref
 
 P = model.GliderParams()
 Y0 = model.GliderInitial()
@@ -55,9 +56,9 @@ def test_event_times_converge_as_tolerance_tightens():
 def test_source_case_answer():
     flight = glide.Flight.of(glide.fly(P, Y0, DEFAULTS), P)
     assert flight.reaches_land
-    assert flight.t_at_land_distance_s == pytest.approx(415.892121, abs=1e-5)
-    assert flight.t_touchdown_s == pytest.approx(514.444640, abs=1e-5)
-    assert flight.x_touchdown_ft == pytest.approx(24740.1848, abs=1e-3)
+    assert flight.t_at_land_distance_s == ref("glider.flight.t_at_land_distance_s").approx()
+    assert flight.t_touchdown_s == ref("glider.flight.t_touchdown_s").approx()
+    assert flight.x_touchdown_ft == ref("glider.flight.x_touchdown_ft").approx()
 
 
 def independent_range(cl: float) -> float:
@@ -94,6 +95,7 @@ def test_sweep_optimum_agrees_with_a_bounded_scalar_optimisation(sweep):
     # The range is flat at its optimum (1e-9 relative integration error moves a scalar search's
     # answer by some 3e-5 in CL); the sweep's least-squares vertex must agree within that.
     assert sweep.best_cl == pytest.approx(found.x, abs=1e-4)
+    assert found.x == ref("glider.sweep.best_cl").approx()  # the regression value, found independently
     best = glide.Flight.of(glide.fly(dataclasses.replace(P, cl=sweep.best_cl), Y0, DEFAULTS), P)
     assert best.x_touchdown_ft == pytest.approx(-found.fun, abs=1e-3)
     assert not sweep.best_limited_by_grid
