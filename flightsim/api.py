@@ -132,9 +132,9 @@ def load(case, overrides: Mapping | None = None):
     flightsim.errors.CaseError
         The case is invalid; the message names the file, the key and what was expected.
     """
-    from flightsim.cases import Case, case_from_mapping, load_case
+    from flightsim.cases import Case, Override, case_from_mapping, load_case
 
-    given = {key: (value, key) for key, value in (overrides or {}).items()}
+    given = {key: Override(value, key) for key, value in (overrides or {}).items()}
     if isinstance(case, str | os.PathLike):
         return load_case(case, given)
     if isinstance(case, Mapping):
@@ -186,19 +186,19 @@ def run(case, *, progress: Progress | None = None) -> Result:
 def _bundled(model: str, flags: dict, set: Mapping | None, keys: dict, progress) -> Result:
     """A model's bundled case, as its command runs it: the flags by the model's table, then keys."""
     from flightsim import models
-    from flightsim.cases import bundled_case, default_case
+    from flightsim.cases import Override, bundled_case, default_case
 
     spec = models.get(model)
-    given = {key: (value, key) for key, value in (set or {}).items()}
+    given = {key: Override(value, key) for key, value in (set or {}).items()}
     for name, value in keys.items():
         dotted = name.replace("__", ".")
         if dotted in given:
             raise TypeError(f"`{dotted}` is given twice, as `set` and as the keyword {name}")
-        given[dotted] = (value, name)
+        given[dotted] = Override(value, name)
     for key, (value, option) in spec.overrides(flags, str).items():
         if key in given:
-            raise TypeError(f"{option} and {given[key][1]} both set `{key}`; give one of them")
-        given[key] = (value, option)
+            raise TypeError(f"{option} and {given[key].option} both set `{key}`; give one of them")
+        given[key] = Override(value, option)
     scenario = spec.scenario(flags)
     case = default_case(model, given) if scenario is None else bundled_case(model, scenario, given)
     return run(case, progress=progress)

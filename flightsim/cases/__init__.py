@@ -26,7 +26,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 from flightsim import models
 from flightsim.cases import inputs as _inputs  # noqa: F401  (registers the schedule readers)
@@ -44,6 +44,7 @@ __all__ = [
     "Distribution",
     "Expectations",
     "FlightCase",
+    "Override",
     "Simulation",
     "Sweep",
     "bundled_case",
@@ -57,8 +58,20 @@ MAX_OUTPUT_ROWS = 2_000_000
 
 Method = Literal["RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"]
 
-Overrides = Mapping[str, tuple[Any, str]]
-"""Dotted keys set from outside the file, each to ``(value, option)``: the option names it in errors."""
+
+class Override(NamedTuple):
+    """A value set from outside the file, and the option (or keyword) that set it, named in errors."""
+
+    value: Any
+    option: str | None = None
+
+
+Overrides = Mapping[str, Any]
+"""Dotted keys set from outside the file, each to its value or to an :class:`Override`."""
+
+
+def _overrides(given: Overrides | None) -> dict[str, Override]:
+    return {key: v if isinstance(v, Override) else Override(v) for key, v in (given or {}).items()}
 
 
 @dataclass(frozen=True)
@@ -107,8 +120,8 @@ def case_from_mapping(data: object, source: str | None, overrides: Overrides | N
     """Validate a case mapping (as read from YAML) and return the case.
 
     ``source`` names where the mapping came from (a file) in errors. ``overrides`` maps
-    dotted keys to ``(value, option)`` pairs given on the command line; an error in one names
-    the option rather than the file.
+    dotted keys to values set on top, or to :class:`Override` pairs given on the command line:
+    an error in one of those names its option rather than the file.
 
     Raises
     ------
@@ -118,11 +131,13 @@ def case_from_mapping(data: object, source: str | None, overrides: Overrides | N
     if not isinstance(data, Mapping):
         raise CaseError(f"the top level must be a mapping of case keys, got {describe(data)}", file=source)
     data = dict(data)
-    for key, (value, option) in (overrides or {}).items():
+    overrides = _overrides(overrides)
+    for key, (value, option) in overrides.items():
         try:
             _set_path(data, key.split("."), value)
         except Invalid as err:
-            raise CaseError(f"{err.message} (needed for option {option})", key=err.key, file=source) from None
+            needed = f" (needed for option {option})" if option else ""
+            raise CaseError(f"{err.message}{needed}", key=err.key, file=source) from None
     model = data.get("model")
     known = models.names()
     if not isinstance(model, str) or model not in known:
@@ -134,10 +149,10 @@ def case_from_mapping(data: object, source: str | None, overrides: Overrides | N
     try:
         return build(models.get(model).case, data)
     except Invalid as err:
-        raise err.located(file=source, option=_culprit(err.key or "", overrides or {})) from None
+        raise err.located(file=source, option=_culprit(err.key or "", overrides)) from None
 
 
-def _culprit(key: str, overrides: Overrides) -> str | None:
+def _culprit(key: str, overrides: Mapping[str, Override]) -> str | None:
     """The option that set the offending ``key`` (or, for a cross-field check such as
     `simulation.output_step` against `simulation.t_final`, a sibling of it), else None."""
     for given, (_, option) in overrides.items():

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import click
 
+from flightsim.cases import Override
+
 
 def merged(*groups: Mapping) -> dict:
     """One dict of overrides; two options that set the same key are a usage error, not a silent win."""
@@ -21,7 +23,7 @@ def merged(*groups: Mapping) -> dict:
         for key, (value, option) in group.items():
             if key in result:
                 raise click.UsageError(f"{result[key][1]} and {option} both set `{key}`; give one of them.")
-            result[key] = (value, option)
+            result[key] = Override(value, option)
     return result
 
 

@@ -6,7 +6,7 @@ import dataclasses
 
 import pytest
 
-from flightsim.cases import Simulation, case_from_mapping, default_case, load_case
+from flightsim.cases import Override, Simulation, case_from_mapping, default_case, load_case
 from flightsim.errors import CaseError
 from flightsim.models.glider.case import GliderCase
 from flightsim.schema import Invalid, to_plain
@@ -182,7 +182,7 @@ def test_top_level_must_be_a_mapping():
 
 def test_override_errors_name_the_option():
     with pytest.raises(CaseError, match=r"^option --cl: `parameters\.cl` must be > 0, got -1\.$"):
-        default_case("glider", {"parameters.cl": (-1.0, "--cl")})
+        default_case("glider", {"parameters.cl": Override(-1.0, "--cl")})
 
 
 def test_file_name_defaults_from_stem_and_round_trips(tmp_path):
@@ -209,3 +209,10 @@ def test_sweep_forms():
     by_list = case_from_mapping({"model": "glider", "sweep": {"parameters.cl": [0.6, 0.7]}}, "s")
     assert by_list.sweep.axes[0][1].values == (0.6, 0.7)
     assert isinstance(by_list, GliderCase)
+
+
+def test_overrides_from_python_are_plain_values():
+    assert default_case("glider", {"parameters.cl": 0.7}).parameters.cl == 0.7
+    with pytest.raises(CaseError) as plain:
+        default_case("glider", {"parameters.cl": -1})
+    assert str(plain.value) == "`parameters.cl` must be > 0, got -1."
