@@ -9,7 +9,7 @@ Importing flightsim costs little (numpy, scipy and matplotlib are imported when 
 and changes no global state, matplotlib's backend included.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 from flightsim.api import *  # noqa: F403
 from flightsim.api import __all__
