@@ -22,7 +22,7 @@ import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-__all__ = ["Result", "b727", "glider", "load", "run", "tune_pid"]
+__all__ = ["Result", "b727", "glider", "linearize", "load", "run", "tune_pid"]
 
 
 class Result:
@@ -96,7 +96,31 @@ class Result:
         """The whole of ``summary.json`` as :meth:`save` writes it (with plots)."""
         from flightsim import plots, studies
 
-        return studies.summary(self._report, [*self.study.tables, *plots.figures(self.case, self.study)])
+        return studies.summary(
+            self._report, [*self.study.tables, *self.study.documents, *plots.figures(self.case, self.study)]
+        )
+
+    @property
+    def linear_model(self) -> dict | None:
+        """``linear_model.json`` (A, B, transfer functions at trim); None unless ``linearize.enabled``."""
+        return self.study.documents.get("linear_model.json")
+
+    def to_control(self) -> dict:
+        """The linear model as python-control objects (python-control is not a dependency of flightsim).
+
+        Returns ``{"state_space": control.StateSpace (every state an output), "INPUT:OUTPUT":
+        control.TransferFunction, ...}``.
+
+        Raises
+        ------
+        ValueError
+            The run has no linear model (its case's ``linearize.enabled`` is false).
+        ImportError
+            python-control is not installed (``pip install control``).
+        """
+        if self.linear_model is None:
+            raise ValueError("this run has no linear model; set `linearize.enabled: true` in its case")
+        return to_control(self.linear_model)
 
     def figures(self) -> dict:
         """Every figure of the run, by name (its file name without ``.png``): matplotlib Figures."""
@@ -120,6 +144,53 @@ class Result:
 
 
 Progress = Callable[[float], None]
+
+
+def to_control(document: Mapping) -> dict:
+    """A ``linear_model.json`` document as python-control objects (see :meth:`Result.to_control`)."""
+    import control
+    import numpy as np
+
+    a, b = np.array(document["A"]), np.array(document["B"])
+    found = {"state_space": control.ss(a, b, np.eye(a.shape[0]), np.zeros(b.shape))}
+    for tf in document["transfer_functions"]:
+        found[f"{tf['input']}:{tf['output']}"] = control.tf(tf["numerator"], tf["denominator"])
+    return found
+
+
+def linearize(case, pairs=None) -> dict:
+    """The linear model of ``case`` about its reference, as ``linear_model.json`` holds it.
+
+    ``case`` as for :func:`run`, of a model that can be linearised; ``pairs`` are
+    ``"INPUT:OUTPUT"`` strings [default: the case's ``linearize.transfer_functions``].
+    Returns ``{states, inputs, A, B, subsystems, transfer_functions, ...}`` (lists; ``A`` and ``B``
+    row-major); :func:`to_control` turns it into python-control objects.
+
+    Raises
+    ------
+    flightsim.errors.CaseError
+        The case is invalid, its model cannot be linearised, or a pair names no input or output.
+
+    Examples
+    --------
+    >>> import flightsim
+    >>> lm = flightsim.linearize({"model": "b727"}, ["elevator_rad:theta_rad"])
+    >>> len(lm["A"]), len(lm["B"][0])
+    (12, 4)
+    >>> round(lm["transfer_functions"][0]["dc_gain"], 4)
+    -2.5923
+    """
+    from flightsim import models
+    from flightsim.errors import CaseError
+
+    case = load(case)
+    hook = models.get(case.model).linearize
+    if hook is None:
+        raise CaseError(f"the model {case.model!r} cannot be linearised", key="model")
+    try:
+        return hook(case, None if pairs is None else tuple(pairs))
+    except ValueError as err:
+        raise CaseError(str(err), key="linearize.transfer_functions") from None
 
 
 def load(case, overrides: Mapping | None = None):

@@ -43,16 +43,34 @@ MODEL = "b727"
     help="Set a control (repeatable): elevator_rad, throttle, aileron_rad or rudder_rad, to a number "
     "(held) or a YAML schedule, e.g. 'rudder_rad={kind: doublet, amplitude: 0.02, start: 1, duration: 2}'.",
 )
+@click.option(
+    "--linearize",
+    is_flag=True,
+    help="Also write linear_model.json: A (12 x 12), B (12 x 4) and transfer functions at trim.",
+)
+@click.option(
+    "--tf",
+    "pairs",
+    multiple=True,
+    metavar="INPUT:OUTPUT",
+    help="A transfer function to write (repeatable; implies --linearize), e.g. elevator_rad:theta_rad "
+    "[default: elevator_rad:theta_rad and aileron_rad:phi_rad].",
+)
 @config_option
 @set_option("simulation.rtol=1e-10")
 @out_option
 @plots_option
 @reports_errors
-def command(alpha0, beta0, t_final, initial, inputs, config, settings, out, no_plots):
+def command(alpha0, beta0, t_final, initial, inputs, linearize, pairs, config, settings, out, no_plots):
     """Boeing 727 in six degrees of freedom: a flight from a perturbed trim, and its natural modes."""
-    case = build(
-        MODEL, {"alpha0": alpha0, "beta0": beta0, "t_final": t_final}, config, initial, inputs, settings
-    )
+    flags = {
+        "alpha0": alpha0,
+        "beta0": beta0,
+        "t_final": t_final,
+        "linearize": linearize or bool(pairs),
+        "tf": list(pairs) or None,
+    }
+    case = build(MODEL, flags, config, initial, inputs, settings)
     run_case(case, config, out, not no_plots)
 
 

@@ -145,6 +145,13 @@ class Model:
     scenarios : mapping, optional
         A flag to the bundled scenario it runs when no case file is given
         (``flightsim/models/<name>/cases/<scenario>.yaml``); with several, the last wins.
+    linearize : callable, optional
+        ``linearize(case, pairs) -> dict`` for a model that can be linearised about its
+        reference: the content of ``linear_model.json`` (``states``, ``inputs``, ``A``, ``B``
+        and ``transfer_functions``, one per ``"INPUT:OUTPUT"`` of ``pairs``, or the model's
+        default pairs for None). It raises ValueError, saying why, for a pair it cannot give.
+        :func:`flightsim.linearize` and a linear plant of another model (``plant: {model:
+        ...}``) use it.
     """
 
     name: str
@@ -156,6 +163,7 @@ class Model:
     study: Callable | None = None
     flags: Mapping[str, Mapping[str, Callable]] = field(default_factory=dict)
     scenarios: Mapping[str, str] = field(default_factory=dict)
+    linearize: Callable | None = None
 
     def overrides(self, values: Mapping[str, object], option: Callable[[str], str]) -> dict:
         """The dotted keys the flags in ``values`` set, each to ``(value, option(flag))``."""

@@ -33,6 +33,8 @@ class Study:
         ``summary.json``'s ``solver``: how it was computed.
     tables : dict
         CSV file name to its columns (name to a sequence), in order.
+    documents : dict
+        JSON file name to its content: files besides ``summary.json`` (a linear model, say).
     data : object
         What the words and figures are drawn from (a trajectory, a batch, a tuning ...).
     failures : list of str
@@ -44,6 +46,7 @@ class Study:
     results: dict
     solver: dict
     tables: dict[str, dict] = field(default_factory=dict)
+    documents: dict[str, object] = field(default_factory=dict)
     data: object = None
     failures: list[str] = field(default_factory=list)
 
@@ -128,6 +131,8 @@ def write(report: Report, out_dir: str | Path, *, plots: bool = True) -> Report:
     with Outputs(out_dir) as out:
         for name, table in report.study.tables.items():
             out.write_csv(name, table)
+        for name, document in report.study.documents.items():
+            out.write_json(name, document)
         if plots:
             for name, draw in drawing.figures(report.case, report.study).items():
                 out.write_figure(name, draw())

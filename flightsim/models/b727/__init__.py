@@ -16,10 +16,14 @@ MODEL = Model(
     case=B727Case,
     words=text.words,
     figures=figures.figures,
+    study=study.study,
+    linearize=study.linearize,
     flags={
         "alpha0": {"initial.alpha_rad": float},
         "beta0": {"initial.beta_rad": float},
         "t_final": {"simulation.t_final": float},
+        "linearize": {"linearize.enabled": bool},
+        "tf": {"linearize.transfer_functions": list},
     },
     # The source's cases (a) and (b): their spans (10 s, 1500 s) come from the scenarios' files.
     scenarios={"alpha0": "b727_alpha", "beta0": "b727_beta"},

@@ -8,7 +8,8 @@ from typing import Literal
 from flightsim.cases import Case, Dispersion, Expectations, FlightCase, Simulation, Sweep
 from flightsim.cases.inputs import controls
 from flightsim.models.b727.equations import B727Initial, B727Inputs, B727Params
-from flightsim.schema import Invalid, param, reads
+from flightsim.models.b727.linear import DEFAULT_PAIRS, parse_pair
+from flightsim.schema import Invalid, Record, param, reads
 
 SOURCE_NAMES = {
     "delta_theta": "elevator_rad",
@@ -32,6 +33,23 @@ def _inputs(cls: type, value: object, path: tuple[str, ...]) -> B727Inputs:
 
 
 @dataclass(frozen=True)
+class Linearize(Record):
+    """Write ``linear_model.json``: A, B and transfer functions at trim (see :mod:`~.linear`)."""
+
+    enabled: bool = param(False, doc="write linear_model.json (`--linearize` or `--tf` on the command line)")
+    transfer_functions: tuple[str, ...] = param(
+        DEFAULT_PAIRS, doc="the INPUT:OUTPUT pairs, a control and a state column each"
+    )
+
+    def check(self) -> None:
+        for k, pair in enumerate(self.transfer_functions):
+            try:
+                parse_pair(pair)
+            except ValueError as err:
+                raise Invalid(("transfer_functions", str(k)), str(err)) from None
+
+
+@dataclass(frozen=True)
 class B727Case(FlightCase, Case):
     """The Boeing 727 of SPEC §1.2: a flight from a perturbed trim with control schedules, or a
     sweep or dispersion of its parameters and initial state (the inputs the same for every case).
@@ -48,6 +66,7 @@ class B727Case(FlightCase, Case):
     dispersion: Dispersion | None = None
     simulation: Simulation = param(factory=lambda: Simulation(t_final=10.0, output_step=0.05))
     expect: Expectations = param(factory=Expectations)
+    linearize: Linearize = param(factory=Linearize, doc="the linear model at trim")
 
     def check(self) -> None:
         super().check()

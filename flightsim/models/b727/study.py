@@ -12,7 +12,9 @@ import numpy as np
 from flightsim import models
 from flightsim.integrate import BatchTrajectory, Settings, Trajectory
 from flightsim.models.b727 import equations as model
+from flightsim.models.b727 import linear
 from flightsim.models.b727 import modes as modal
+from flightsim.schema import Invalid
 from flightsim.studies import flight
 
 
@@ -49,6 +51,30 @@ def fly_batch(params, initial, inputs, settings: Settings, varied, progress=None
         A case failed or pitched to the Euler singularity; the message names its values.
     """
     return flight.fly_batch(_model(), params, initial, settings, varied, inputs, progress)
+
+
+def linearize(case, pairs=None) -> dict:
+    """``linear_model.json`` of ``case`` (its parameters; ``pairs``, else those of its ``linearize``
+    section): :func:`flightsim.models.b727.linear.linear_model`."""
+    if pairs is None:
+        pairs = case.linearize.transfer_functions
+    return linear.linear_model(case.parameters, tuple(pairs))
+
+
+def study(case, progress=None):
+    """The flight study of ``case``, with ``linear_model.json`` when its ``linearize`` section asks."""
+    found = flight.run(_model(), case, progress)
+    if case.linearize.enabled:
+        try:
+            document = linearize(case)
+        except ValueError as err:
+            raise Invalid(("linearize", "transfer_functions"), str(err)) from None
+        found.documents["linear_model.json"] = document
+        found.results["linear_model"] = {
+            "file": "linear_model.json",
+            "transfer_functions": document["transfer_functions"],
+        }
+    return found
 
 
 def results(trajectory: Trajectory, case) -> dict:

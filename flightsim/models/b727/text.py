@@ -11,7 +11,7 @@ from flightsim.models.b727.modes import Mode
 def words(case, study) -> tuple[str, str]:
     """``(answer, line)`` of one B727 flight."""
     r = study.results
-    return _words(case, r["final"], r["largest_excursions"], [Mode.from_plain(m) for m in r["modes"]])
+    return _words(case, r["final"], r["largest_excursions"], [Mode.from_plain(m) for m in r["modes"]], r)
 
 
 FORMATS = {"ft/s": "+.3f", "rad": "+.5f", "rad/s": "+.5f", "ft": "+,.1f"}
@@ -41,7 +41,7 @@ def _perturbation(case) -> str:
     return start + (", no control input" if not active else "; " + "; ".join(active))
 
 
-def _words(case, final: dict, largest: dict, modes: list) -> tuple[str, str]:
+def _words(case, final: dict, largest: dict, modes: list, study_results: dict) -> tuple[str, str]:
     p = case.parameters
     x, y, h, psi = final["x_ft"], final["y_ft"], final["h_ft"], final["psi_rad"]
     side = "on track" if y == 0 else f"{abs(y):,.1f} ft to the {'right' if y > 0 else 'left'}"
@@ -74,9 +74,34 @@ def _words(case, final: dict, largest: dict, modes: list) -> tuple[str, str]:
         "Natural modes at trim (Jacobian eigenvalues, named from their participation factors):",
         table(modes),
     ]
-    answer = "\n".join(head + body + modes_table)
+    answer = "\n".join(head + body + modes_table + _linear(case, study_results))
     line = f"t {final['t_s']:g} s: x {x:,.1f} ft, y {y:,.1f} ft, h {h:,.1f} ft, psi {psi:.4f} rad"
     return answer, line
+
+
+def _polynomial(coefficients: list[float]) -> str:
+    n = len(coefficients) - 1
+    terms = []
+    for k, c in enumerate(coefficients):
+        power = n - k
+        s = "" if power == 0 else ("s" if power == 1 else f"s^{power}")
+        terms.append(s if c == 1.0 and s else f"{c:.6g}" + (f" {s}" if s else ""))
+    return " + ".join(terms).replace("+ -", "- ")
+
+
+def _linear(case, results: dict) -> list[str]:
+    """The transfer functions of ``linear_model.json``, when the case asked for them."""
+    found = results.get("linear_model")
+    if found is None:
+        return []
+    lines = ["Linearised at trim (A, B and these in linear_model.json):"]
+    for tf in found["transfer_functions"]:
+        dc = "infinite (a pole at s = 0)" if tf["dc_gain"] is None else f"{tf['dc_gain']:.6g}"
+        lines.append(
+            f"  {tf['output']} / {tf['input']} = ({_polynomial(tf['numerator'])}) / "
+            f"({_polynomial(tf['denominator'])}), DC gain {dc}"
+        )
+    return lines
 
 
 def table(modes: list[Mode]) -> str:
