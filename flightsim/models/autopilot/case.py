@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
-from flightsim.cases import MAX_OUTPUT_ROWS, Case, Expectations
+import numpy as np
+
+from flightsim import models
+from flightsim.cases import MAX_OUTPUT_ROWS, Case, Expectations, default_case
 from flightsim.models.autopilot.equations import Controller, Plant, Polynomial, Specification
-from flightsim.schema import Invalid, Record, convert, describe, param, reads
+from flightsim.schema import Invalid, Record, build, convert, describe, param, reads, suggest
 
 
 @reads(Polynomial)
@@ -30,6 +35,62 @@ def _polynomial(cls: type, value: object, path: tuple[str, ...]) -> Polynomial:
         return cls(tuple(factors), factored)
     except Invalid as err:
         raise err.under(*path) from None
+
+
+MODEL_KEYS = ("model", "input", "output")
+
+
+@reads(Plant)
+def _plant(cls: type, value: object, path: tuple[str, ...]) -> Plant:
+    """Polynomials (``numerator``, ``denominator``, ``sign``), or ``{model, input, output}``: the
+    transfer function of another model's linear model, closed with the sign that makes its DC
+    gain positive."""
+    if not (isinstance(value, Mapping) and value.get("model") is not None):
+        return build(cls, value, path)
+    resolved = {f.name for f in dataclasses.fields(cls)} - set(MODEL_KEYS)
+    for key in value:
+        if key not in MODEL_KEYS and key not in resolved:
+            raise Invalid((*path, str(key)), f"is not a known key{suggest(str(key), MODEL_KEYS, path)}")
+    name, given, wanted = (convert(str | None, value.get(k), (*path, k)) for k in MODEL_KEYS)
+    try:
+        model = models.get(name)
+    except KeyError:
+        raise Invalid((*path, "model"), f"is {name!r}, not a model{suggest(name, models.names())}") from None
+    if model.linearize is None:
+        able = [m.name for m in models.all_models().values() if m.linearize is not None]
+        raise Invalid(
+            (*path, "model"),
+            f"is {name!r}, which has no linear model; models that have one: {', '.join(able)}",
+        )
+    for key, found in (("input", given), ("output", wanted)):
+        if found is None:
+            raise Invalid((*path, key), "is missing: with `model`, the plant needs an input and an output")
+    try:
+        (tf,) = model.linearize(default_case(name), (f"{given}:{wanted}",))["transfer_functions"]
+    except ValueError as err:
+        raise Invalid((*path, "input"), f"and `output` give no plant: {err}") from None
+    sign = -1 if (tf["dc_gain"] is not None and tf["dc_gain"] < 0) else 1
+    found = cls(
+        numerator=Polynomial.of(*tf["numerator"]),
+        denominator=Polynomial.of(*tf["denominator"]),
+        sign=sign,
+        model=name,
+        input=given,
+        output=wanted,
+    )
+    # A resolved case (summary.json's) repeats the plant it was given: it must be the same.
+    for key in sorted(resolved & set(value)):
+        if key == "sign":
+            same = value[key] == found.sign
+        else:
+            given_polynomial = convert(Polynomial, value[key], (*path, key))
+            same = np.array_equal(given_polynomial.coefficients, getattr(found, key).coefficients)
+        if not same:
+            raise Invalid(
+                (*path, key),
+                f"differs from the {name} linear model's; with `model`, leave it out (it is computed)",
+            )
+    return found
 
 
 @dataclass(frozen=True)

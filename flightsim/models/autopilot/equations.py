@@ -83,7 +83,18 @@ class Plant(Record):
         doc="denominator in s: coefficients, or a list of factors",
     )
 
+    sign: Literal[1, -1] = param(
+        1,
+        doc="how the loop closes: 1, u = C(s) e; -1, u = -C(s) e (a plant of negative DC gain)",
+    )
+    model: str | None = param(None, doc="a model whose linear model gives the plant (with input, output)")
+    input: str | None = param(None, doc="the model's input, a control (with `model`)")
+    output: str | None = param(None, doc="the model's output, a state (with `model`)")
+
     def check(self) -> None:
+        for key in ("input", "output"):
+            if self.model is None and getattr(self, key) is not None:
+                raise Invalid(key, "goes with `model` (a model whose linear model gives the plant)")
         if self.numerator.degree >= self.denominator.degree:
             raise Invalid(
                 "numerator",
@@ -94,7 +105,7 @@ class Plant(Record):
     def realisation(self) -> StateSpace:
         """A state-space realisation (controllable canonical form), ``d = 0``."""
         den = self.denominator.coefficients
-        num = self.numerator.coefficients / den[0]
+        num = self.loop_numerator / den[0]
         den = den / den[0]
         n = den.size - 1
         a = np.zeros((n, n))
@@ -105,6 +116,11 @@ class Plant(Record):
         c = np.zeros(n)
         c[n - num.size :] = num
         return StateSpace(a, b, c)
+
+    @property
+    def loop_numerator(self) -> np.ndarray:
+        """The numerator the controller sees: ``sign`` times the plant's."""
+        return self.sign * self.numerator.coefficients
 
     @property
     def poles(self) -> np.ndarray:
@@ -163,9 +179,9 @@ def controller_tf(g: Gains) -> tuple[np.ndarray, np.ndarray]:
 
 
 def loop_tf(plant: Plant, g: Gains) -> tuple[np.ndarray, np.ndarray]:
-    """The loop transfer function ``L(s) = C(s) G(s)`` as (numerator, denominator)."""
+    """The loop transfer function ``L(s) = sign C(s) G(s)`` as (numerator, denominator)."""
     cn, cd = controller_tf(g)
-    return np.polymul(cn, plant.numerator.coefficients), np.polymul(cd, plant.denominator.coefficients)
+    return np.polymul(cn, plant.loop_numerator), np.polymul(cd, plant.denominator.coefficients)
 
 
 def closed_loop(plant: Plant, g: Gains, realisation: StateSpace | None = None) -> StateSpace:

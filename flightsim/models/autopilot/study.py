@@ -89,6 +89,10 @@ class Tune:
                 "poles": _complex_list(plant.poles),
                 "dc_gain": dc if math.isfinite(dc) else None,
                 "stable": bool(np.all(plant.poles.real < 0)),
+                "sign": plant.sign,
+                "model": plant.model,
+                "input": plant.input,
+                "output": plant.output,
             },
             "tuning": None if self.tuning is None else self.tuning.to_plain(),
         }

@@ -47,7 +47,8 @@ def line(tune) -> str:
 def answer(tune) -> str:
     case, spec = tune.case, tune.case.specification
     head = (
-        f"Pitch autopilot {_tf_text(case.plant.numerator, case.plant.denominator)}, parallel PID "
+        f"Pitch autopilot {_tf_text(case.plant.numerator, case.plant.denominator)}{_origin(case.plant)}, "
+        "parallel PID "
         f"with N = {case.controller.n:g} rad/s; reference model wn = {spec.wn_radps:.4g} rad/s "
         f"(tau = {spec.tau_s:g} s), zeta = {spec.zeta:.4f} ({spec.max_overshoot_pct:g} % overshoot)."
     )
@@ -156,6 +157,19 @@ def _factor_text(p: Polynomial) -> str:
     if len(p.factors) == 1:
         return _poly_text(p.factors[0])
     return "".join(f"({_poly_text(f)})" for f in p.factors)
+
+
+def _origin(plant) -> str:
+    """Where a plant came from, and the sign its loop closes with."""
+    found = ""
+    if plant.model is not None:
+        found = f" ({plant.output} / {plant.input} of the {plant.model} linear model at trim)"
+    if plant.sign < 0:
+        found += (
+            "; its DC gain is negative, so the loop closes with the command's sign reversed, "
+            "u = -C(s) (theta_c - theta)"
+        )
+    return found
 
 
 def _tf_text(num: Polynomial, den: Polynomial) -> str:
