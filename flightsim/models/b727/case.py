@@ -9,6 +9,7 @@ from flightsim.cases import Case, Dispersion, Expectations, FlightCase, Simulati
 from flightsim.cases.inputs import controls
 from flightsim.models.b727.equations import B727Initial, B727Inputs, B727Params
 from flightsim.models.b727.linear import DEFAULT_PAIRS, parse_pair
+from flightsim.models.b727.trim import Trim
 from flightsim.schema import Invalid, Record, param, reads
 
 SOURCE_NAMES = {
@@ -67,6 +68,7 @@ class B727Case(FlightCase, Case):
     simulation: Simulation = param(factory=lambda: Simulation(t_final=10.0, output_step=0.05))
     expect: Expectations = param(factory=Expectations)
     linearize: Linearize = param(factory=Linearize, doc="the linear model at trim")
+    trim: Trim = param(factory=Trim, doc="a commanded steady flight to start from")
 
     def check(self) -> None:
         super().check()
@@ -76,4 +78,10 @@ class B727Case(FlightCase, Case):
                 ("initial", "u_ftps"),
                 f"must be > -u0 = {-u0:g} (the forward speed U = u0 + u must be positive), "
                 f"got {self.initial.u_ftps:g}",
+            )
+        if self.trim.enabled and (self.sweep is not None or self.dispersion is not None):
+            raise Invalid(
+                ("trim", "enabled"),
+                "cannot go with a sweep or dispersion (each case would need its own trim); "
+                "run the trimmed flight alone",
             )

@@ -59,9 +59,12 @@ def control_jacobian(params: model.B727Params, y: np.ndarray | None = None) -> n
     return model.rhs(0.0, batch, params, _Perturbed()).imag / STEP
 
 
-def matrices(params: model.B727Params) -> tuple[np.ndarray, np.ndarray]:
-    """``(A, B)`` at the trim, shapes ``(12, 12)`` and ``(12, 4)``."""
-    return jacobian(params), control_jacobian(params)
+def matrices(params: model.B727Params, y: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` at the state ``y`` (default: the trim), shapes ``(12, 12)`` and ``(12, 4)``.
+
+    The controls enter the right-hand side linearly, so neither depends on the controls' values.
+    """
+    return jacobian(params, y), control_jacobian(params, y)
 
 
 def _reach(adjacency: np.ndarray, start: np.ndarray) -> np.ndarray:
@@ -129,9 +132,14 @@ def parse_pair(pair: str) -> tuple[str, str]:
     return given, wanted
 
 
-def linear_model(params: model.B727Params, pairs=DEFAULT_PAIRS) -> dict:
-    """``linear_model.json``: states, inputs, A, B, the subsystems and the requested transfer functions."""
-    a, b = matrices(params)
+def linear_model(params: model.B727Params, pairs=DEFAULT_PAIRS, reference=None) -> dict:
+    """``linear_model.json``: states, inputs, A, B, the subsystems and the requested transfer functions.
+
+    ``reference`` is ``(state, controls)`` of a trimmed flight (:mod:`~.trim`); default: the trim
+    with every perturbation and control zero.
+    """
+    y, u = (model.trim_state(params), (0.0,) * len(INPUTS)) if reference is None else reference
+    a, b = matrices(params, y)
     index = {name: k for k, name in enumerate(STATE_COLUMNS)}
     functions = []
     for pair in pairs:
@@ -154,7 +162,10 @@ def linear_model(params: model.B727Params, pairs=DEFAULT_PAIRS) -> dict:
             and bool((np.delete(b[rows], columns, axis=1) == 0).all()),
         }
     return {
-        "reference": {"state": dict(zip(STATE_COLUMNS, model.trim_state(params).tolist(), strict=True))},
+        "reference": {
+            "state": dict(zip(STATE_COLUMNS, np.asarray(y, dtype=float).tolist(), strict=True)),
+            "inputs": dict(zip(INPUTS, map(float, u), strict=True)),
+        },
         "states": list(STATE_COLUMNS),
         "inputs": list(INPUTS),
         "A": a.tolist(),

@@ -14,6 +14,7 @@ from flightsim.integrate import BatchTrajectory, Settings, Trajectory
 from flightsim.models.b727 import equations as model
 from flightsim.models.b727 import linear
 from flightsim.models.b727 import modes as modal
+from flightsim.models.b727 import trim as trimming
 from flightsim.schema import Invalid
 from flightsim.studies import flight
 
@@ -53,20 +54,31 @@ def fly_batch(params, initial, inputs, settings: Settings, varied, progress=None
     return flight.fly_batch(_model(), params, initial, settings, varied, inputs, progress)
 
 
-def linearize(case, pairs=None) -> dict:
+def linearize(case, pairs=None, solution=None) -> dict:
     """``linear_model.json`` of ``case`` (its parameters; ``pairs``, else those of its ``linearize``
-    section): :func:`flightsim.models.b727.linear.linear_model`."""
+    section), about its commanded trim when ``trim.enabled``, else about the reference
+    condition: :func:`flightsim.models.b727.linear.linear_model`."""
     if pairs is None:
         pairs = case.linearize.transfer_functions
-    return linear.linear_model(case.parameters, tuple(pairs))
+    if solution is None and case.trim.enabled:
+        solution = trimming.solve(case.parameters, case.trim)
+    reference = None if solution is None else (solution.state, solution.controls)
+    return linear.linear_model(case.parameters, tuple(pairs), reference)
 
 
 def study(case, progress=None):
-    """The flight study of ``case``, with ``linear_model.json`` when its ``linearize`` section asks."""
-    found = flight.run(_model(), case, progress)
+    """The flight study of ``case``: from its commanded trim when ``trim.enabled``, with
+    ``linear_model.json`` when ``linearize.enabled``."""
+    solution = None
+    if case.trim.enabled:
+        solution = trimming.solve(case.parameters, case.trim)
+        found = flight.run(_model(), trimming.trimmed(case, solution), progress)
+        found.results["commanded_trim"] = solution.to_plain(case.trim)
+    else:
+        found = flight.run(_model(), case, progress)
     if case.linearize.enabled:
         try:
-            document = linearize(case)
+            document = linearize(case, solution=solution)
         except ValueError as err:
             raise Invalid(("linearize", "transfer_functions"), str(err)) from None
         found.documents["linear_model.json"] = document

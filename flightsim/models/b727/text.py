@@ -31,14 +31,21 @@ def _perturbation(case) -> str:
     ]
     if initial.h_ft is not None and initial.h_ft != case.parameters.h0_ft:
         set_states.append(f"h_ft = {initial.h_ft:g}")
-    start = "from trim" if not set_states else "from trim perturbed by " + ", ".join(set_states)
+    start = "from trim"
+    if case.trim.enabled:
+        start = (
+            f"from the steady flight at u = {case.trim.u_ftps:+g} ft/s, gamma = {case.trim.gamma_rad:g} rad"
+        )
+    if set_states:
+        start += " perturbed by " + ", ".join(set_states)
     units = {"elevator_rad": "rad", "throttle": "", "aileron_rad": "rad", "rudder_rad": "rad"}
     active = [
         f"{name.removesuffix('_rad')} {schedule.describe(units[name])}"
         for name, schedule in case.inputs.schedules.items()
         if not schedule.is_zero
     ]
-    return start + (", no control input" if not active else "; " + "; ".join(active))
+    beyond = " beyond the trim's" if case.trim.enabled else ""
+    return start + (f", no control input{beyond}" if not active else "; " + "; ".join(active))
 
 
 def _words(case, final: dict, largest: dict, modes: list, study_results: dict) -> tuple[str, str]:
@@ -56,6 +63,7 @@ def _words(case, final: dict, largest: dict, modes: list, study_results: dict) -
         f"over {final['t_s']:g} s.",
         f"At t = {final['t_s']:g} s it is {x:,.1f} ft downrange and {side}, at h = {h:,.1f} ft "
         f"({height}), heading psi = {psi:.4f} rad ({math.degrees(psi):.2f} deg).",
+        *_trimmed(study_results.get("commanded_trim")),
         "Largest excursions from trim:",
     ]
     body = []
@@ -79,6 +87,16 @@ def _words(case, final: dict, largest: dict, modes: list, study_results: dict) -
     return answer, line
 
 
+def _trimmed(found: dict | None) -> list[str]:
+    if found is None:
+        return []
+    return [
+        f"Trimmed on the nonlinear equations: elevator {found['elevator_rad']:.6g} rad, throttle "
+        f"{found['throttle']:.6g}, alpha {found['alpha_rad']:.6g} rad, theta {found['theta_rad']:.6g} rad "
+        f"(residual {found['residual']:.2g})."
+    ]
+
+
 def _polynomial(coefficients: list[float]) -> str:
     n = len(coefficients) - 1
     terms = []
@@ -94,7 +112,8 @@ def _linear(case, results: dict) -> list[str]:
     found = results.get("linear_model")
     if found is None:
         return []
-    lines = ["Linearised at trim (A, B and these in linear_model.json):"]
+    where = "the commanded steady flight" if "commanded_trim" in results else "trim"
+    lines = [f"Linearised at {where} (A, B and these in linear_model.json):"]
     for tf in found["transfer_functions"]:
         dc = "infinite (a pole at s = 0)" if tf["dc_gain"] is None else f"{tf['dc_gain']:.6g}"
         lines.append(
