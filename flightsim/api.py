@@ -22,7 +22,7 @@ import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-__all__ = ["Result", "b727", "glider", "linearize", "load", "run", "tune_pid"]
+__all__ = ["Result", "b727", "glider", "linearize", "load", "run", "to_control", "tune_pid"]
 
 
 class Result:

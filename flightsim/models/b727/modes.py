@@ -165,9 +165,10 @@ def _name(shares: dict[str, float], oscillatory: bool) -> tuple[str, str]:
     return ("roll_subsidence" if roll > bank else "spiral"), "lateral"
 
 
-def natural_modes(params: model.B727Params) -> list[Mode]:
-    """The modes at trim, longitudinal first, each named from its participation factors."""
-    full = jacobian(params)
+def natural_modes(params: model.B727Params, y: np.ndarray | None = None) -> list[Mode]:
+    """The modes at the state ``y`` (default: trim), longitudinal first, each named from its
+    participation factors."""
+    full = jacobian(params, y)
     matrix = full[np.ix_(MODE_STATES, MODE_STATES)]
     values, shares = participation(matrix)
     # Parts within rounding of zero are zero: a neutral or undamped mode, not a 1e18 s half time.

@@ -94,12 +94,17 @@ def results(trajectory: Trajectory, case) -> dict:
     p = case.parameters
     return {
         "final": {"t_s": float(trajectory.t[-1]), **trajectory.final},
-        "modes": [m.to_plain() for m in modal.natural_modes(p)],
+        "modes": [m.to_plain() for m in modal.natural_modes(p, _operating_point(case))],
         "extremes": extremes(trajectory),
         "largest_excursions": largest(trajectory, p),
         "trim": {"u0_ftps": p.u0_ftps, "h0_ft": p.h0_ft, "weight_lb": p.weight_lb},
         "neutral_states": [model.STATES[i].column for i in modal.NEUTRAL_STATES],
     }
+
+
+def _operating_point(case):
+    """The state the modes are taken at: the commanded steady flight, or None for the trim."""
+    return trimming.solve(case.parameters, case.trim).state if case.trim.enabled else None
 
 
 EXCURSIONS = (

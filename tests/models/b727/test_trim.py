@@ -112,3 +112,19 @@ def test_a_bad_trim_exits_2_naming_the_key(cli, tmp_path, keys, message):
     assert result.exit_code == 2, result.output
     assert message in result.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_the_modes_are_taken_at_the_commanded_flight():
+    from flightsim.models.b727 import modes
+
+    command = {"enabled": True, "u_ftps": 20.0, "gamma_rad": 0.1}
+    result = flightsim.run({"model": "b727", "trim": command, "simulation": {"t_final": 1.0}})
+    state = trim.solve(P, trim.Trim(**command)).state
+    block = modes.jacobian(P, state)[np.ix_(modes.MODE_STATES, modes.MODE_STATES)]
+    expected = np.linalg.eigvals(block)
+    for mode in result.results["modes"]:
+        value = complex(mode["eigenvalue_re"], mode["eigenvalue_im"])
+        assert np.min(np.abs(expected - value)) <= 1e-10 * abs(value)
+    level = flightsim.run({"model": "b727", "simulation": {"t_final": 1.0}}).results["modes"]
+    spiral = {m["name"]: m["t_half_s"] for m in result.results["modes"]}["spiral"]
+    assert spiral > 2 * {m["name"]: m["t_half_s"] for m in level}["spiral"]  # climbing at 0.1 rad
