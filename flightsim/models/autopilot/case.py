@@ -40,11 +40,18 @@ def _polynomial(cls: type, value: object, path: tuple[str, ...]) -> Polynomial:
 MODEL_KEYS = ("model", "input", "output")
 
 
+def _low_frequency_sign(numerator, denominator) -> float:
+    """The sign of G(s) as s -> 0: of the DC gain, or, for a plant with a pole or a zero at s = 0,
+    of the first term of its expansion there (the lowest nonzero coefficients' ratio)."""
+    low = [next(c for c in reversed(p) if c != 0.0) for p in (numerator, denominator)]
+    return float(np.sign(low[0] / low[1]))
+
+
 @reads(Plant)
 def _plant(cls: type, value: object, path: tuple[str, ...]) -> Plant:
     """Polynomials (``numerator``, ``denominator``, ``sign``), or ``{model, input, output}``: the
     transfer function of another model's linear model, closed with the sign that makes its DC
-    gain positive."""
+    gain (its low-frequency gain, for a pole or a zero at s = 0) positive."""
     if not (isinstance(value, Mapping) and value.get("model") is not None):
         return build(cls, value, path)
     resolved = {f.name for f in dataclasses.fields(cls)} - set(MODEL_KEYS)
@@ -69,7 +76,7 @@ def _plant(cls: type, value: object, path: tuple[str, ...]) -> Plant:
         (tf,) = model.linearize(default_case(name), (f"{given}:{wanted}",))["transfer_functions"]
     except ValueError as err:
         raise Invalid((*path, "input"), f"and `output` give no plant: {err}") from None
-    sign = -1 if (tf["dc_gain"] is not None and tf["dc_gain"] < 0) else 1
+    sign = -1 if _low_frequency_sign(tf["numerator"], tf["denominator"]) < 0 else 1
     found = cls(
         numerator=Polynomial.of(*tf["numerator"]),
         denominator=Polynomial.of(*tf["denominator"]),

@@ -18,7 +18,8 @@ leaving near-cancelling pole-zero pairs. On those n states, ``den(s) = det(sI - 
 single input b and output c, ``num(s) = det(sI - A + b c) - det(sI - A)`` (the matrix determinant
 lemma). The leading numerator coefficient is the first nonzero Markov parameter ``c A^(r-1) b``
 (r the relative degree), whose structural zeros are exact in floating point; the cancelled
-leading terms above it are dropped.
+leading terms above it are dropped, and a coefficient below 1e-12 of the largest, what rounding
+leaves of an exact cancellation (throttle to u has a zero at s = 0), is written as zero.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ import numpy as np
 from flightsim.models.b727 import equations as model
 from flightsim.models.b727.modes import STEP, jacobian
 
+ROUNDING = 1e-12
+"""Numerator coefficients below this, relative to the largest, are rounding of an exact zero."""
 INPUTS = tuple(model.B727Inputs.__dataclass_fields__)
 """The controls, in the order of B's columns (the timeseries' column names)."""
 STATE_COLUMNS = tuple(s.column for s in model.STATES)
@@ -101,6 +104,8 @@ def transfer_function(a: np.ndarray, b: np.ndarray, j: int, i: int) -> dict:
     num = np.poly(sub - np.outer(bj, c)) - den
     num = num[r:]
     num[0] = markov
+    # what is left of a coefficient that cancels exactly (a zero at s = 0, say) is rounding
+    num[np.abs(num) <= ROUNDING * np.max(np.abs(num))] = 0.0
     poles = np.linalg.eigvals(sub)
     zeros = np.roots(num) if num.size > 1 else np.array([])
     return {

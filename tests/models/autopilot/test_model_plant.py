@@ -111,3 +111,28 @@ def test_no_pid_brings_the_aircraft_within_the_gap_limit_even_without_the_oversh
     for start in ([1.1, 0.08, 0.07], [20.0, 5.0, 2.0]):
         best = scipy.optimize.minimize(gap, start, method="Nelder-Mead", options={"maxfev": 400})
         assert 0.46 < best.fun < 0.48
+
+
+@pytest.mark.parametrize(
+    "given,wanted,sign",
+    [
+        ("rudder_rad", "psi_rad", -1),  # an integrator: psi ~ -7.56 / s per rad of rudder
+        ("throttle", "u_ftps", 1),  # a zero at s = 0 (exactly: the rounding is written as 0)
+        ("aileron_rad", "phi_rad", 1),
+    ],
+)
+def test_the_sign_follows_the_low_frequency_gain_for_poles_and_zeros_at_the_origin(given, wanted, sign):
+    case = flightsim.load(tune_case(plant={"model": "b727", "input": given, "output": wanted}))
+    assert case.plant.sign == sign
+    num, den = case.plant.numerator.coefficients, case.plant.denominator.coefficients
+    s = 1e-6j
+    assert (
+        np.sign(
+            (
+                np.polyval(num, s)
+                / np.polyval(den, s)
+                * (s if den[-1] == 0 else 1 / s if num[-1] == 0 else 1)
+            ).real
+        )
+        == sign
+    )
