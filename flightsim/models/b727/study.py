@@ -12,7 +12,10 @@ import numpy as np
 from flightsim import models
 from flightsim.integrate import BatchTrajectory, Settings, Trajectory
 from flightsim.models.b727 import equations as model
+from flightsim.models.b727 import linear
 from flightsim.models.b727 import modes as modal
+from flightsim.models.b727 import trim as trimming
+from flightsim.schema import Invalid
 from flightsim.studies import flight
 
 
@@ -51,17 +54,57 @@ def fly_batch(params, initial, inputs, settings: Settings, varied, progress=None
     return flight.fly_batch(_model(), params, initial, settings, varied, inputs, progress)
 
 
+def linearize(case, pairs=None, solution=None) -> dict:
+    """``linear_model.json`` of ``case`` (its parameters; ``pairs``, else those of its ``linearize``
+    section), about its commanded trim when ``trim.enabled``, else about the reference
+    condition: :func:`flightsim.models.b727.linear.linear_model`."""
+    if pairs is None:
+        pairs = case.linearize.transfer_functions
+    if solution is None and case.trim.enabled:
+        solution = trimming.solve(case.parameters, case.trim)
+    reference = None if solution is None else (solution.state, solution.controls)
+    return linear.linear_model(case.parameters, tuple(pairs), reference)
+
+
+def study(case, progress=None):
+    """The flight study of ``case``: from its commanded trim when ``trim.enabled``, with
+    ``linear_model.json`` when ``linearize.enabled``."""
+    solution = None
+    if case.trim.enabled:
+        solution = trimming.solve(case.parameters, case.trim)
+        found = flight.run(_model(), trimming.trimmed(case, solution), progress)
+        found.results["commanded_trim"] = solution.to_plain(case.trim)
+    else:
+        found = flight.run(_model(), case, progress)
+    if case.linearize.enabled:
+        try:
+            document = linearize(case, solution=solution)
+        except ValueError as err:
+            raise Invalid(("linearize", "transfer_functions"), str(err)) from None
+        found.documents["linear_model.json"] = document
+        found.results["linear_model"] = {
+            "file": "linear_model.json",
+            "transfer_functions": document["transfer_functions"],
+        }
+    return found
+
+
 def results(trajectory: Trajectory, case) -> dict:
     """The ``results`` of one flight (SPEC §2.3 and more)."""
     p = case.parameters
     return {
         "final": {"t_s": float(trajectory.t[-1]), **trajectory.final},
-        "modes": [m.to_plain() for m in modal.natural_modes(p)],
+        "modes": [m.to_plain() for m in modal.natural_modes(p, _operating_point(case))],
         "extremes": extremes(trajectory),
         "largest_excursions": largest(trajectory, p),
         "trim": {"u0_ftps": p.u0_ftps, "h0_ft": p.h0_ft, "weight_lb": p.weight_lb},
         "neutral_states": [model.STATES[i].column for i in modal.NEUTRAL_STATES],
     }
+
+
+def _operating_point(case):
+    """The state the modes are taken at: the commanded steady flight, or None for the trim."""
+    return trimming.solve(case.parameters, case.trim).state if case.trim.enabled else None
 
 
 EXCURSIONS = (

@@ -11,7 +11,7 @@ from flightsim.models.b727.modes import Mode
 def words(case, study) -> tuple[str, str]:
     """``(answer, line)`` of one B727 flight."""
     r = study.results
-    return _words(case, r["final"], r["largest_excursions"], [Mode.from_plain(m) for m in r["modes"]])
+    return _words(case, r["final"], r["largest_excursions"], [Mode.from_plain(m) for m in r["modes"]], r)
 
 
 FORMATS = {"ft/s": "+.3f", "rad": "+.5f", "rad/s": "+.5f", "ft": "+,.1f"}
@@ -31,17 +31,24 @@ def _perturbation(case) -> str:
     ]
     if initial.h_ft is not None and initial.h_ft != case.parameters.h0_ft:
         set_states.append(f"h_ft = {initial.h_ft:g}")
-    start = "from trim" if not set_states else "from trim perturbed by " + ", ".join(set_states)
+    start = "from trim"
+    if case.trim.enabled:
+        start = (
+            f"from the steady flight at u = {case.trim.u_ftps:+g} ft/s, gamma = {case.trim.gamma_rad:g} rad"
+        )
+    if set_states:
+        start += " perturbed by " + ", ".join(set_states)
     units = {"elevator_rad": "rad", "throttle": "", "aileron_rad": "rad", "rudder_rad": "rad"}
     active = [
         f"{name.removesuffix('_rad')} {schedule.describe(units[name])}"
         for name, schedule in case.inputs.schedules.items()
         if not schedule.is_zero
     ]
-    return start + (", no control input" if not active else "; " + "; ".join(active))
+    beyond = " beyond the trim's" if case.trim.enabled else ""
+    return start + (f", no control input{beyond}" if not active else "; " + "; ".join(active))
 
 
-def _words(case, final: dict, largest: dict, modes: list) -> tuple[str, str]:
+def _words(case, final: dict, largest: dict, modes: list, study_results: dict) -> tuple[str, str]:
     p = case.parameters
     x, y, h, psi = final["x_ft"], final["y_ft"], final["h_ft"], final["psi_rad"]
     side = "on track" if y == 0 else f"{abs(y):,.1f} ft to the {'right' if y > 0 else 'left'}"
@@ -56,6 +63,7 @@ def _words(case, final: dict, largest: dict, modes: list) -> tuple[str, str]:
         f"over {final['t_s']:g} s.",
         f"At t = {final['t_s']:g} s it is {x:,.1f} ft downrange and {side}, at h = {h:,.1f} ft "
         f"({height}), heading psi = {psi:.4f} rad ({math.degrees(psi):.2f} deg).",
+        *_trimmed(study_results.get("commanded_trim")),
         "Largest excursions from trim:",
     ]
     body = []
@@ -74,9 +82,45 @@ def _words(case, final: dict, largest: dict, modes: list) -> tuple[str, str]:
         "Natural modes at trim (Jacobian eigenvalues, named from their participation factors):",
         table(modes),
     ]
-    answer = "\n".join(head + body + modes_table)
+    answer = "\n".join(head + body + modes_table + _linear(case, study_results))
     line = f"t {final['t_s']:g} s: x {x:,.1f} ft, y {y:,.1f} ft, h {h:,.1f} ft, psi {psi:.4f} rad"
     return answer, line
+
+
+def _trimmed(found: dict | None) -> list[str]:
+    if found is None:
+        return []
+    return [
+        f"Trimmed on the nonlinear equations: elevator {found['elevator_rad']:.6g} rad, throttle "
+        f"{found['throttle']:.6g}, alpha {found['alpha_rad']:.6g} rad, theta {found['theta_rad']:.6g} rad "
+        f"(residual {found['residual']:.2g})."
+    ]
+
+
+def _polynomial(coefficients: list[float]) -> str:
+    n = len(coefficients) - 1
+    terms = []
+    for k, c in enumerate(coefficients):
+        power = n - k
+        s = "" if power == 0 else ("s" if power == 1 else f"s^{power}")
+        terms.append(s if c == 1.0 and s else f"{c:.6g}" + (f" {s}" if s else ""))
+    return " + ".join(terms).replace("+ -", "- ")
+
+
+def _linear(case, results: dict) -> list[str]:
+    """The transfer functions of ``linear_model.json``, when the case asked for them."""
+    found = results.get("linear_model")
+    if found is None:
+        return []
+    where = "the commanded steady flight" if "commanded_trim" in results else "trim"
+    lines = [f"Linearised at {where} (A, B and these in linear_model.json):"]
+    for tf in found["transfer_functions"]:
+        dc = "infinite (a pole at s = 0)" if tf["dc_gain"] is None else f"{tf['dc_gain']:.6g}"
+        lines.append(
+            f"  {tf['output']} / {tf['input']} = ({_polynomial(tf['numerator'])}) / "
+            f"({_polynomial(tf['denominator'])}), DC gain {dc}"
+        )
+    return lines
 
 
 def table(modes: list[Mode]) -> str:
