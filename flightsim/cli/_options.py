@@ -13,11 +13,11 @@ from pathlib import Path
 
 import click
 
-from flightsim.cases import Override
-
 
 def merged(*groups: Mapping) -> dict:
     """One dict of overrides; two options that set the same key are a usage error, not a silent win."""
+    from flightsim.cases import Override
+
     result: dict = {}
     for group in groups:
         for key, (value, option) in group.items():
