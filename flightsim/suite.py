@@ -1,13 +1,16 @@
 """Many case files, each into its own folder, with an index of them all (``flightsim run``).
 
-Every file is validated before any case runs; cases then run one after another or in
-``jobs`` worker processes, and their lines come back in the order the files were given.
+Every file is validated before any case runs (all of them: every bad file is reported, and
+``index.json`` lists them); cases then run one after another or in ``jobs`` worker processes,
+and their results come back in the order the files were given. The reports a CI system reads
+(:mod:`flightsim.reports`) are written from :func:`index`, the same data as ``index.json``.
 """
 
 from __future__ import annotations
 
+import fnmatch
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +20,9 @@ from flightsim.errors import CaseError, IntegrationError
 from flightsim.integrate import pool
 from flightsim.output import atomic_write, json_text
 
-STATUS_EXIT = {"passed": 0, "failed": 1, "invalid": 2, "error": 3}
+STATUS_EXIT = {"passed": 0, "failed": 1, "invalid": 2, "error": 3, "skipped": 0}
+STATUS_WORD = {"passed": "PASS", "failed": "FAIL", "invalid": "INVALID", "error": "ERROR", "skipped": "SKIP"}
+SUFFIXES = (".yaml", ".yml")
 
 
 @dataclass
@@ -26,72 +31,140 @@ class CaseResult:
 
     name: str
     file: str
-    model: str
-    out_dir: str
-    status: str  # passed | failed | invalid | error
-    line: str
+    model: str | None
+    out_dir: str | None
+    status: str  # passed | failed | invalid | error | skipped
+    line: str = ""
     checks: list[dict] = field(default_factory=list)
-    failures: list[str] = field(default_factory=list)
+    study_failures: list[str] = field(default_factory=list)
     error: str | None = None
     wall_time_s: float = 0.0
+    files: list[str] = field(default_factory=list)
 
     @property
     def exit_code(self) -> int:
         return STATUS_EXIT[self.status]
 
+    @property
+    def failures(self) -> list[str]:
+        """Every reason the case failed: the model's own verdicts, then each failed check."""
+        failed = [f"`{c['key']}` {c['detail']}" for c in self.checks if not c["passed"]]
+        return [*self.study_failures, *failed]
+
     def summary_line(self) -> str:
-        word = {"passed": "PASS", "failed": "FAIL", "invalid": "INVALID", "error": "ERROR"}[self.status]
-        text = f"{word} {self.name}: {self.line}"
-        failed = [f"`{c['path']}` {c['detail']}" for c in self.checks if not c["passed"]]
-        if failed or self.failures:
-            text += "; " + "; ".join([*self.failures, *failed])
+        text = f"{STATUS_WORD[self.status]} {self.name}: {self.line}"
+        if self.failures:
+            text += "; " + "; ".join(self.failures)
         elif self.checks:
             text += f"; {len(self.checks)}/{len(self.checks)} checks passed"
         return text
 
+    def to_plain(self) -> dict:
+        return {
+            **{k: v for k, v in self.__dict__.items() if k != "study_failures"},
+            "failures": self.failures,
+            "study_failures": self.study_failures,
+            "exit_code": self.exit_code,
+        }
 
-def case_files(paths: Sequence[str | Path]) -> list[Path]:
-    """The case files named by ``paths``: files as given, folders as their ``*.yaml``, sorted."""
-    files = []
+
+@dataclass
+class Loaded:
+    """One case file after validation: its case, or why it is invalid."""
+
+    path: Path
+    case: Case | None = None
+    error: str | None = None
+
+    @property
+    def name(self) -> str:
+        return self.case.name if self.case is not None else self.path.stem
+
+    def invalid(self) -> CaseResult:
+        return CaseResult(
+            self.name, str(self.path), None, None, "invalid", self.error or "", error=self.error
+        )
+
+
+def case_files(paths: Sequence[str | Path]) -> tuple[list[Path], list[tuple[Path, str]]]:
+    """The case files named by ``paths`` (files as given, folders as their ``*.yaml`` and ``*.yml``,
+    sorted), and the files of those folders that were skipped, each with the reason."""
+    files, skipped = [], []
     for path in map(Path, paths):
         if path.is_dir():
-            found = sorted(path.glob("*.yaml"))
+            found = sorted(p for p in path.iterdir() if p.suffix in SUFFIXES and p.is_file())
             if not found:
-                raise CaseError("the folder holds no *.yaml case files", file=str(path))
+                raise CaseError("the folder holds no *.yaml or *.yml case files", file=str(path))
             files += found
+            skipped += [(p, _why_skipped(p)) for p in sorted(path.iterdir()) if p not in found]
         elif path.exists():
             files.append(path)
         else:
             raise CaseError("no such file or folder", file=str(path))
-    return list(dict.fromkeys(files))
+    return list(dict.fromkeys(files)), [(p, why) for p, why in skipped if why]
 
 
-def load_all(files: Sequence[Path]) -> list[tuple[Path, Case]]:
+def _why_skipped(path: Path) -> str | None:
+    if path.name.startswith("."):
+        return None  # hidden files (.gitkeep, editor swap files) are skipped quietly
+    if path.is_dir():
+        return "a folder (folders are not searched recursively)"
+    return "not a *.yaml or *.yml file"
+
+
+def load_all(files: Sequence[Path]) -> list[Loaded]:
     """Validate every file; refuse two cases that would share an output folder."""
-    loaded = [(f, load_case(f)) for f in files]
+    loaded = []
+    for path in files:
+        try:
+            loaded.append(Loaded(path, load_case(path)))
+        except CaseError as err:
+            loaded.append(Loaded(path, error=str(err.located(file=str(path)))))
     seen: dict[str, Path] = {}
-    for path, case in loaded:
-        if case.name in seen:
-            raise CaseError(
-                f"`name` {case.name!r} is also the name of {seen[case.name]}; "
-                "each case needs its own output folder",
-                key="name",
-                file=str(path),
+    for item in loaded:
+        if item.case is None:
+            continue
+        if item.name in seen:
+            item.case, item.error = (
+                None,
+                str(
+                    CaseError(
+                        f"`name` {item.name!r} is also the name of {seen[item.name]}; "
+                        "each case needs its own output folder",
+                        key="name",
+                        file=str(item.path),
+                    )
+                ),
             )
-        seen[case.name] = path
+        else:
+            seen[item.name] = item.path
     return loaded
 
 
-def run_one(path: Path, case: Case, out_root: Path, plots: bool) -> CaseResult:
+def select(loaded: Sequence[Loaded], pattern: str | None) -> list[Loaded]:
+    """The cases whose name matches ``pattern`` (``-k``): a substring, or a glob if it has ``*?[``,
+    case-insensitive either way; every case without a pattern."""
+    if not pattern:
+        return list(loaded)
+    wanted = pattern.lower()
+    glob = any(c in wanted for c in "*?[")
+    return [
+        item
+        for item in loaded
+        if (fnmatch.fnmatchcase(item.name.lower(), wanted) if glob else wanted in item.name.lower())
+    ]
+
+
+def run_one(path: Path, case: Case, out_root: Path, plots: bool, progress=None) -> CaseResult:
     """Run one case of a batch; turn its failures into a result instead of an exception."""
     from flightsim import text
     from flightsim.studies import execute
 
     out_dir = out_root / case.name
-    result = CaseResult(case.name, str(path), case.model, str(out_dir), "passed", "")
+    result = CaseResult(case.name, str(path), case.model, str(out_dir), "passed")
     started = time.perf_counter()
     try:
-        report = execute(case, out_dir, plots=plots)
+        report = execute(case, out_dir, plots=plots, progress=progress)
     except CaseError as err:
         result.status = "invalid"
         result.error = result.line = str(err.located(file=str(path)))
@@ -99,37 +172,92 @@ def run_one(path: Path, case: Case, out_root: Path, plots: bool) -> CaseResult:
         result.status, result.error, result.line = "error", str(err), str(err)
     else:
         result.line = text.line(case, report.study)
-        result.checks = [c.to_plain() for c in report.checks]
-        result.failures = list(report.study.failures)
+        lines = _check_lines(path)
+        result.checks = [{**c.numbers(), "line": lines.get(c.path)} for c in report.checks]
+        result.study_failures = list(report.study.failures)
+        result.files = [p.name for p in report.files]
         result.status = "failed" if report.exit_code else "passed"
     result.wall_time_s = time.perf_counter() - started
     return result
 
 
+def _check_lines(path: Path) -> dict[str, int]:
+    from flightsim.cases.yamlsafe import key_lines
+
+    return {key[len("expect.") :]: n for key, n in key_lines(path).items() if key.startswith("expect.")}
+
+
+Progress = Callable[[str, float], None]
+
+
 def run_all(
-    loaded: Sequence[tuple[Path, Case]], out_root: Path, *, jobs: int = 1, plots: bool = True
+    loaded: Sequence[Loaded],
+    out_root: Path,
+    *,
+    jobs: int = 1,
+    plots: bool = True,
+    progress: Progress | None = None,
 ) -> Iterator[CaseResult]:
-    """Run the cases, yielding each result in input order as soon as it and those before it are done."""
-    args = [(path, case, out_root, plots) for path, case in loaded]
-    if jobs <= 1 or len(args) <= 1:
-        for a in args:
-            yield run_one(*a)
+    """Run the cases, yielding each result in input order as soon as it and those before it are done.
+
+    ``progress(label, fraction)`` hears how much of the whole batch is done, the label naming
+    the case that runs. Closing the iterator early (``--fail-fast``) cancels the cases not
+    started.
+    """
+    args = [(item.path, item.case, out_root, plots) for item in loaded]
+    n = len(args)
+    if jobs <= 1 or n <= 1:
+        for i, a in enumerate(args):
+            label = f"{a[1].name} (case {i + 1} of {n})"
+            tick = None if progress is None else _share(progress, label, i, n)
+            yield run_one(*a, progress=tick)
         return
-    with ProcessPoolExecutor(max_workers=min(jobs, len(args)), mp_context=pool.context()) as executor:
-        yield from executor.map(run_one, *zip(*args, strict=True))
+    executor = ProcessPoolExecutor(max_workers=min(jobs, n), mp_context=pool.context())
+    try:
+        futures = [executor.submit(run_one, *a) for a in args]
+        for i, future in enumerate(futures):
+            if progress is not None:
+                progress(f"{i} of {n} cases done", i / n)
+            yield future.result()
+    finally:
+        executor.shutdown(wait=True, cancel_futures=True)
 
 
-def write_index(out_root: Path, results: Sequence[CaseResult]) -> Path:
-    """``index.json``: every case's file, folder, status, checks and error, in input order."""
+def _share(progress: Progress, label: str, i: int, n: int):
+    def tick(fraction: float) -> None:
+        progress(label, (i + min(max(fraction, 0.0), 1.0)) / n)
+
+    return tick
+
+
+def skipped(item: Loaded, why: str) -> CaseResult:
+    """A valid case that did not run (``--fail-fast`` stopped the batch first)."""
+    return CaseResult(item.name, str(item.path), item.case.model, None, "skipped", why)
+
+
+def index(results: Sequence[CaseResult], skipped_files: Sequence[tuple[Path, str]] = ()) -> dict:
+    """What ``index.json`` holds: the tally and every case, in input order."""
     from flightsim import __version__
 
-    out_root.mkdir(parents=True, exist_ok=True)
-    index = {
+    count = {s: sum(r.status == s for r in results) for s in STATUS_EXIT}
+    return {
         "flightsim_version": __version__,
         "n_cases": len(results),
-        "n_passed": sum(r.status == "passed" for r in results),
-        "cases": [{**r.__dict__, "exit_code": r.exit_code} for r in results],
+        "n_passed": count["passed"],
+        "n_failed": count["failed"],
+        "n_invalid": count["invalid"],
+        "n_error": count["error"],
+        "n_skipped": count["skipped"],
+        "exit_code": max((r.exit_code for r in results), default=0),
+        "wall_time_s": sum(r.wall_time_s for r in results),
+        "skipped_files": [{"file": str(p), "reason": why} for p, why in skipped_files],
+        "cases": [r.to_plain() for r in results],
     }
+
+
+def write_index(out_root: Path, data: dict) -> Path:
+    """Write ``data`` (:func:`index`) as ``out_root/index.json``, atomically."""
+    out_root.mkdir(parents=True, exist_ok=True)
     path = out_root / "index.json"
-    atomic_write(path, json_text(index).encode())
+    atomic_write(path, json_text(data).encode())
     return path

@@ -111,14 +111,48 @@ def _parse_check(key: str, spec: object, path: tuple[str, ...]) -> Check:
 
 @dataclass(frozen=True)
 class Outcome:
-    """A check's verdict."""
+    """A check's verdict: the sentence, and the numbers behind it (:meth:`numbers`)."""
 
     path: str
     passed: bool
     detail: str
+    check: Check | None = None
+    got: object = None
 
     def to_plain(self) -> dict:
         return {"path": self.path, "passed": self.passed, "detail": self.detail}
+
+    def numbers(self) -> dict:
+        """``key``, ``got``, ``expected`` or ``min``/``max``, ``tol``, ``passed``, ``excess``.
+
+        ``excess`` is how far ``got`` lies outside what was expected (0 when it passed; null
+        when the miss is not a number: a wrong literal or a value that is not a number).
+        """
+        out: dict = {"key": self.path, "got": self.got}
+        check = self.check
+        if check is not None and check.kind == "equals":
+            out["expected"] = check.equals
+        elif check is not None and check.kind == "near":
+            out |= {"expected": check.value, "tol": check.tol}
+        elif check is not None:
+            out |= {"min": check.min, "max": check.max}
+        return {**out, "passed": self.passed, "excess": self.excess, "detail": self.detail}
+
+    @property
+    def excess(self) -> float | None:
+        if self.passed:
+            return 0.0
+        check, got = self.check, self.got
+        if check is None or not _is_number(got):
+            return None
+        if check.kind == "equals":
+            return abs(got - check.equals) if _is_number(check.equals) else None
+        if check.kind == "near":
+            return abs(got - check.value) - check.tol
+        return max(
+            check.min - got if check.min is not None else 0.0,
+            got - check.max if check.max is not None else 0.0,
+        )
 
 
 def evaluate(expectations: Expectations, results: Mapping) -> list[Outcome]:
@@ -137,7 +171,7 @@ def evaluate(expectations: Expectations, results: Mapping) -> list[Outcome]:
                 f"`expect.{check.path}` names no result{_nearest(check.path, leaf_paths(results))}"
             )
         passed, detail = check.judge(got)
-        outcomes.append(Outcome(check.path, passed, detail))
+        outcomes.append(Outcome(check.path, passed, detail, check, got))
     return outcomes
 
 

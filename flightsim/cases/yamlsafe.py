@@ -140,3 +140,27 @@ def _check_nodes(root: yaml.Node, source: str) -> None:
         return size
 
     expanded_size(root, "")
+
+
+def key_lines(path: str | Path) -> dict[str, int]:
+    """The line (from 1) of every mapping key in the YAML file at ``path``, by dotted key.
+
+    ``expect.t_touchdown_s`` is the line of the key ``t_touchdown_s`` under ``expect``, so
+    a report can point at the line of a check. A file that cannot be read or parsed gives {}
+    (:func:`read_yaml` is the one that says why).
+    """
+    try:
+        node = yaml.compose(Path(path).read_text(encoding="utf-8"), Loader=_Loader)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, RecursionError):
+        return {}
+    lines: dict[str, int] = {}
+    stack = [(node, "")]
+    while stack and len(lines) <= MAX_NODES:  # aliases cannot make this walk run away
+        node, prefix = stack.pop()
+        if isinstance(node, yaml.MappingNode):
+            for key_node, value_node in node.value:
+                if isinstance(key_node, yaml.ScalarNode):
+                    dotted = f"{prefix}.{key_node.value}" if prefix else str(key_node.value)
+                    lines.setdefault(dotted, key_node.start_mark.line + 1)
+                    stack.append((value_node, dotted))
+    return lines

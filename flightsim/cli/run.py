@@ -1,13 +1,19 @@
-"""``flightsim run``: case files (or folders of them), one line per case, and an index."""
+"""``flightsim run``: case files (or folders of them), one line per case, an index and CI reports.
+
+What a batch writes besides the cases' folders: ``DIR/index.json`` and ``DIR/report.html``
+always, JUnit XML with ``--junit``, and under GitHub Actions annotations and a step summary
+(:mod:`flightsim.reports`).
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import click
 
 from flightsim.cli._options import plots_option
-from flightsim.cli._run import reports_errors
+from flightsim.cli._run import EXIT_BAD_INPUT, fail, reports_errors
 
 
 @click.command("run")
@@ -18,7 +24,7 @@ from flightsim.cli._run import reports_errors
     default=Path("out"),
     show_default=True,
     metavar="DIR",
-    help="Folder for the cases' folders and index.json.",
+    help="Folder for the cases' folders, index.json and report.html.",
 )
 @click.option(
     "--jobs",
@@ -27,22 +33,105 @@ from flightsim.cli._run import reports_errors
     show_default=True,
     help="Cases run in parallel processes.",
 )
+@click.option(
+    "-k",
+    "pattern",
+    metavar="PATTERN",
+    help="Run only the cases whose name contains PATTERN (a glob if it has * ? or [); case-insensitive.",
+)
+@click.option("--fail-fast", "-x", is_flag=True, help="Stop at the first case that does not pass.")
+@click.option(
+    "--junit",
+    type=click.Path(dir_okay=False, path_type=Path),
+    metavar="FILE",
+    help="Also write JUnit XML (one testcase a case) to FILE.",
+)
+@click.option("-q", "--quiet", count=True, help="Print only the cases that did not pass, and the tally.")
+@click.option("-v", "--verbose", count=True, help="Also print every check of every case.")
 @plots_option
 @reports_errors
-def command(cases, out, jobs, no_plots):
-    """Run case files (a folder: every *.yaml in it), one line per case; exit 1 if a check fails."""
+def command(cases, out, jobs, pattern, fail_fast, junit, quiet, verbose, no_plots):
+    """Run case files (a folder: every *.yaml and *.yml in it), one line per case; exit 1 if a check fails.
+
+    Every file is validated first: if one is bad, nothing runs (exit 2).
+    """
     from flightsim import progress, suite
 
-    loaded = suite.load_all(suite.case_files(cases))
+    files, skipped_files = suite.case_files(cases)
+    for path, why in skipped_files:
+        click.echo(f"skipped {path}: {why}", err=True)
+    loaded = suite.load_all(files)
+    verbosity = verbose - quiet
+    if any(item.error for item in loaded):
+        results = [
+            item.invalid() if item.error else suite.skipped(item, "not run: a case file is invalid")
+            for item in loaded
+        ]
+        for result in results:
+            _print(result, verbosity)
+    else:
+        chosen = suite.select(loaded, pattern)
+        if not chosen:
+            names = ", ".join(item.name for item in loaded)
+            fail(f"no case name matches -k {pattern!r} (the cases are {names}).", EXIT_BAD_INPUT)
+        with progress.to_stderr():
+            results = _run(suite, chosen, out, jobs, not no_plots, fail_fast, verbosity)
+    raise SystemExit(_finish(suite, results, skipped_files, out, junit))
+
+
+def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity) -> list:
+    from flightsim import progress
+
     results = []
-    with progress.to_stderr():
-        for result in suite.run_all(loaded, out, jobs=jobs, plots=not no_plots):
-            progress.clear()
-            click.echo(result.summary_line())
-            if result.error:
-                click.echo(f"Error: {result.error}", err=True)
-            results.append(result)
-    index = suite.write_index(out, results)
-    passed = sum(r.status == "passed" for r in results)
-    click.echo(f"{passed}/{len(results)} cases passed; index in {index}", err=True)
-    raise SystemExit(max(r.exit_code for r in results))
+    batch = suite.run_all(chosen, out, jobs=jobs, plots=plots, progress=progress.report)
+    for result in batch:
+        progress.clear()
+        _print(result, verbosity)
+        results.append(result)
+        if fail_fast and result.status != "passed":
+            batch.close()
+            why = f"not run: --fail-fast stopped the batch after {result.name}"
+            results += [suite.skipped(item, why) for item in chosen[len(results) :]]
+            break
+    return results
+
+
+def _print(result, verbosity: int) -> None:
+    if verbosity >= 0 or result.status not in ("passed", "skipped"):
+        click.echo(result.summary_line())
+    if verbosity > 0:
+        for check in result.checks:
+            click.echo(
+                f"  {'pass' if check['passed'] else 'FAIL'}  expect `{check['key']}`: {check['detail']}"
+            )
+    if result.error:
+        click.echo(f"Error: {result.error}", err=True)
+
+
+def _finish(suite, results, skipped_files, out: Path, junit: Path | None) -> int:
+    """Write the index and the reports; print the tally; return the exit code."""
+    from flightsim.reports import github, html
+    from flightsim.reports import junit as junit_xml
+
+    data = suite.index(results, skipped_files)
+    index = suite.write_index(out, data)
+    written = [f"index in {index}", f"report in {html.write(out, data)}"]
+    if junit is not None:
+        written.append(f"JUnit XML in {junit_xml.write(junit, data)}")
+    if github.active(os.environ):
+        for line in github.annotations(data):
+            click.echo(line)
+        if os.environ.get("GITHUB_STEP_SUMMARY"):
+            github.append_summary(Path(os.environ["GITHUB_STEP_SUMMARY"]), data)
+    others = [f"{data[f'n_{s}']} {word}" for s, word in _TALLY if data[f"n_{s}"]]
+    tally = ", ".join([f"{data['n_passed']}/{data['n_cases']} cases passed", *others])
+    click.echo(f"{tally}; {', '.join(written)}")
+    return data["exit_code"]
+
+
+_TALLY = (
+    ("failed", "failed"),
+    ("invalid", "invalid"),
+    ("error", "with a numerical failure"),
+    ("skipped", "skipped"),
+)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +18,10 @@ def write_case(folder, name, expect):
     )
 
 
+def _out(name):
+    return str(Path("out") / name)
+
+
 def test_run_exit_0_when_every_check_passes(cli, tmp_path):
     cases = tmp_path / "cases"
     cases.mkdir()
@@ -24,8 +29,9 @@ def test_run_exit_0_when_every_check_passes(cli, tmp_path):
     write_case(cases, "b", "  t_touchdown_s: {min: 500, max: 520}\n")
     result = cli("run", cases, "--no-plots")
     assert result.exit_code == 0, result.output
-    lines = result.stdout.strip().splitlines()
+    *lines, tally = result.stdout.strip().splitlines()
     assert len(lines) == 2 and lines[0].startswith("PASS a:") and lines[1].startswith("PASS b:")
+    assert tally == f"2/2 cases passed; index in {_out('index.json')}, report in {_out('report.html')}"
     index = json.loads((tmp_path / "out" / "index.json").read_text())
     assert [c["name"] for c in index["cases"]] == ["a", "b"]
     assert all(c["status"] == "passed" and c["exit_code"] == 0 for c in index["cases"])
@@ -41,7 +47,8 @@ def test_run_exit_1_says_which_check_failed_and_by_how_much(cli, tmp_path):
     write_case(tmp_path, "fine", "  reaches_land: true\n")
     result = cli("run", tmp_path / "seed.yaml", tmp_path / "fine.yaml", "--no-plots")
     assert result.exit_code == 1
-    first, second = result.stdout.strip().splitlines()
+    first, second, tally = result.stdout.strip().splitlines()
+    assert tally.startswith("1/2 cases passed, 1 failed; index in")
     assert first.startswith("FAIL seed:") and "`t_touchdown_s`" in first and "1.1 from 515.549" in first
     assert second.startswith("PASS fine:")
     index = json.loads((tmp_path / "out" / "index.json").read_text())
@@ -54,7 +61,11 @@ def test_run_exit_2_runs_nothing_when_one_file_is_bad(cli, tmp_path):
     result = cli("run", tmp_path, "--no-plots")
     assert result.exit_code == 2
     assert "zbad.yaml" in result.stderr and "`simulation.t_final`" in result.stderr
-    assert not (tmp_path / "out").exists()
+    # nothing ran: no case folder; the index (for CI) lists the bad file and the case not run
+    assert files_under(tmp_path / "out") == ["index.json", "report.html"]
+    index = json.loads((tmp_path / "out" / "index.json").read_text())
+    assert [(c["name"], c["status"]) for c in index["cases"]] == [("good", "skipped"), ("zbad", "invalid")]
+    assert "`simulation.t_final`" in index["cases"][1]["error"] and index["exit_code"] == 2
 
 
 def test_run_refuses_two_cases_with_one_name(cli, tmp_path):
@@ -71,7 +82,7 @@ def test_run_exit_3_on_numerical_failure(cli, tmp_path, broken_rhs):
     result = cli("run", tmp_path / "nan.yaml", "--no-plots")
     assert result.exit_code == 3
     assert result.stdout.startswith("ERROR nan:") and "non-finite" in result.stdout
-    assert files_under(tmp_path / "out") == ["index.json"]
+    assert files_under(tmp_path / "out") == ["index.json", "report.html"]
 
 
 def test_run_jobs_gives_the_same_lines_in_the_same_order(cli, tmp_path):
@@ -84,7 +95,7 @@ def test_run_jobs_gives_the_same_lines_in_the_same_order(cli, tmp_path):
     def strip(text):
         return [line.split(";")[0] for line in text.splitlines()]
 
-    assert strip(parallel.stdout) == strip(serial.stdout)
+    assert strip(parallel.stdout) == strip(serial.stdout.replace("serial/", "parallel/"))
 
 
 @pytest.mark.parametrize(
