@@ -91,7 +91,9 @@ def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity) -> list:
         if fail_fast and result.status != "passed":
             batch.close()
             why = f"not run: --fail-fast stopped the batch after {result.name}"
-            results += [suite.skipped(item, why) for item in chosen[len(results) :]]
+            for item in chosen[len(results) :]:
+                results.append(suite.skipped(item, why))
+                _print(results[-1], verbosity)
             break
     return results
 

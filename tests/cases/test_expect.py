@@ -67,3 +67,26 @@ def test_lookup_by_name_index_and_misses():
     assert lookup(RESULTS, "modes.phugoid.zeta") is MISSING
     assert lookup(RESULTS, "modes.7") is MISSING
     assert lookup(RESULTS, "final.x_ft.deeper") is MISSING
+
+
+@pytest.mark.parametrize(
+    ("spec", "numbers"),
+    [
+        (
+            {"t_touchdown_s": {"value": 515.549, "tol": 0.1}},
+            {"expected": 515.549, "tol": 0.1, "passed": False, "excess": 515.549 - 514.4446 - 0.1},
+        ),
+        ({"t_touchdown_s": {"value": 514.4, "tol": 0.05}}, {"expected": 514.4, "tol": 0.05, "excess": 0.0}),
+        ({"t_touchdown_s": {"min": 520}}, {"min": 520.0, "max": None, "excess": 520 - 514.4446}),
+        ({"t_touchdown_s": {"max": 500}}, {"min": None, "max": 500.0, "excess": 514.4446 - 500}),
+        ({"count": 5}, {"expected": 5, "excess": 2}),
+        ({"reaches_land": False}, {"expected": False, "got": True, "excess": None}),  # no number to miss by
+    ],
+)
+def test_numbers_give_what_was_expected_and_the_excess(spec, numbers):
+    (outcome,) = evaluate(convert(Expectations, spec, ()), RESULTS)
+    plain = outcome.numbers()
+    assert plain["key"] == next(iter(spec)) and plain["detail"] == outcome.detail
+    for key, value in numbers.items():
+        assert plain[key] == (pytest.approx(value, rel=1e-12) if isinstance(value, float) else value), key
+    assert ("tol" in plain) == ("tol" in numbers) and ("min" in plain) == ("min" in numbers)

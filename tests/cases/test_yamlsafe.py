@@ -96,3 +96,18 @@ def test_file_errors(tmp_path):
     big.write_text("#" * (MAX_BYTES + 1))
     with pytest.raises(CaseError, match="bytes; a case file may be"):
         read_yaml(big)
+
+
+def test_key_lines_give_the_line_of_every_key_by_dotted_path(tmp_path):
+    from flightsim.cases.yamlsafe import key_lines
+
+    path = tmp_path / "case.yaml"
+    path.write_text(
+        "# a comment\nmodel: glider\nexpect:\n  reaches_land: true\n\n  modes.dutch_roll.zeta: {max: 0.2}\n"
+    )
+    lines = key_lines(path)
+    assert lines["model"] == 2 and lines["expect"] == 3
+    assert lines["expect.reaches_land"] == 4 and lines["expect.modes.dutch_roll.zeta"] == 6
+    assert lines["expect.modes.dutch_roll.zeta.max"] == 6
+    path.write_text("model: [unclosed\n")
+    assert key_lines(path) == {}

@@ -120,3 +120,81 @@ def test_shipped_autopilot_case_passes_its_checks(cli, tmp_path, reuse_default_t
     assert reuse_default_tune == [True]  # the file's case is the default case: tuned once a session
     kp, ki, kd = (ref(f"autopilot.tuned.gains.{k}").value for k in ("kp", "ki", "kd"))
     assert result.stdout.startswith(f"PASS autopilot: tuned Kp {kp:.6g}, Ki {ki:.6g}, Kd {kd:.6g}")
+
+
+def test_index_gives_each_check_as_numbers_and_the_real_failures(cli, tmp_path):
+    write_case(tmp_path, "seed", "  reaches_land: true\n  t_touchdown_s: {value: 515.549, tol: 0.1}\n")
+    assert cli("run", tmp_path, "--no-plots").exit_code == 1
+    index = json.loads((tmp_path / "out" / "index.json").read_text())
+    assert (index["n_cases"], index["n_passed"], index["n_failed"], index["exit_code"]) == (1, 0, 1, 1)
+    (case,) = index["cases"]
+    ok, near = case["checks"]
+    assert ok == {
+        "key": "reaches_land",
+        "got": True,
+        "expected": True,
+        "passed": True,
+        "excess": 0.0,
+        "detail": "expected true, got true",
+        "line": 5,
+    }
+    t = ref("glider.flight.t_touchdown_s").value
+    assert near["got"] == pytest.approx(t, abs=1e-3) and (near["expected"], near["tol"]) == (515.549, 0.1)
+    assert near["excess"] == pytest.approx(515.549 - near["got"] - 0.1) and near["line"] == 6
+    assert case["failures"] == [f"`t_touchdown_s` {near['detail']}"] and case["study_failures"] == []
+
+
+def test_every_file_is_validated_and_each_bad_one_reported(cli, tmp_path):
+    (tmp_path / "a.yaml").write_text("model: glider\nsimulation: {t_final: -1}\n")
+    (tmp_path / "b.yml").write_text("model: glidr\n")
+    result = cli("run", tmp_path, "--no-plots")
+    assert result.exit_code == 2
+    assert "a.yaml" in result.stderr and "b.yml" in result.stderr and "did you mean `glider`" in result.stderr
+    assert [line.split(":")[0] for line in result.stdout.splitlines()[:2]] == ["INVALID a", "INVALID b"]
+
+
+def test_yml_files_are_read_and_other_files_named_as_skipped(cli, tmp_path):
+    write_case(tmp_path, "a", "  reaches_land: true\n")
+    (tmp_path / "b.yml").write_text("model: glider\nsimulation: {output_step: 1.0}\n")
+    (tmp_path / "notes.txt").write_text("not a case\n")
+    (tmp_path / ".hidden.swp").write_text("")
+    result = cli("run", tmp_path, "--no-plots")
+    assert result.exit_code == 0
+    assert [line[:6] for line in result.stdout.splitlines()[:2]] == ["PASS a", "PASS b"]
+    assert result.stderr == f"skipped {tmp_path / 'notes.txt'}: not a *.yaml or *.yml file\n"
+
+
+def test_k_runs_the_cases_whose_name_matches(cli, tmp_path):
+    for name in ("glide_a", "glide_b", "other"):
+        write_case(tmp_path, name, "  reaches_land: true\n")
+    result = cli("run", tmp_path, "--no-plots", "-k", "GLIDE")
+    assert [line.split(":")[0] for line in result.stdout.splitlines()] == [
+        "PASS glide_a",
+        "PASS glide_b",
+        f"2/2 cases passed; index in {_out('index.json')}, report in {_out('report.html')}",
+    ]
+    assert cli("run", tmp_path, "--no-plots", "-k", "*_b").stdout.startswith("PASS glide_b:")
+    result = cli("run", tmp_path, "--no-plots", "-k", "nothing")
+    assert result.exit_code == 2 and "no case name matches -k 'nothing'" in result.stderr
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_fail_fast_stops_at_the_first_case_that_does_not_pass(cli, tmp_path, jobs):
+    write_case(tmp_path, "a_fails", "  reaches_land: false\n")
+    write_case(tmp_path, "b_fine", "  reaches_land: true\n")
+    result = cli("run", tmp_path, "--no-plots", "--fail-fast", "--jobs", jobs)
+    assert result.exit_code == 1
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith("FAIL a_fails:") and lines[1].startswith("SKIP b_fine: not run: --fail-fast")
+    assert lines[2].startswith("0/2 cases passed, 1 failed, 1 skipped;")
+    assert not (tmp_path / "out" / "b_fine").exists() or jobs == "2"  # a worker may have started it
+
+
+def test_quiet_prints_what_did_not_pass_and_verbose_every_check(cli, tmp_path):
+    write_case(tmp_path, "a", "  reaches_land: true\n")
+    write_case(tmp_path, "b", "  reaches_land: false\n")
+    quiet = cli("run", tmp_path, "--no-plots", "-q").stdout.splitlines()
+    assert [line[:6] for line in quiet] == ["FAIL b", "1/2 ca"]
+    verbose = cli("run", tmp_path, "--no-plots", "-v").stdout.splitlines()
+    assert verbose[1] == "  pass  expect `reaches_land`: expected true, got true"
+    assert verbose[3] == "  FAIL  expect `reaches_land`: expected false, got true"
