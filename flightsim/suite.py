@@ -112,12 +112,22 @@ def _why_skipped(path: Path) -> str | None:
     return "not a *.yaml or *.yml file"
 
 
+def validate(path: Path) -> Case:
+    """The case in ``path``, validated, its ``expect:`` paths included, without running anything."""
+    from flightsim.cases.expect import check_paths
+    from flightsim.studies.paths import result_paths
+
+    case = load_case(path)
+    check_paths(case.expect, result_paths(case))
+    return case
+
+
 def load_all(files: Sequence[Path]) -> list[Loaded]:
-    """Validate every file; refuse two cases that would share an output folder."""
+    """Validate every file (:func:`validate`); refuse two cases that would share an output folder."""
     loaded = []
     for path in files:
         try:
-            loaded.append(Loaded(path, load_case(path)))
+            loaded.append(Loaded(path, validate(path)))
         except CaseError as err:
             loaded.append(Loaded(path, error=str(err.located(file=str(path)))))
     seen: dict[str, Path] = {}

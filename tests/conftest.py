@@ -85,3 +85,16 @@ def reuse_default_tune(default_tune, monkeypatch):
 
     monkeypatch.setattr(pid, "tune", tune)
     return calls
+
+
+@pytest.fixture(scope="session")
+def shipped_run(tmp_path_factory) -> Path:
+    """``flightsim run configs/ --no-plots --junit junit.xml`` once a session: its ``--out`` folder.
+
+    The shipped cases' ``summary.json`` (docs, result paths), ``index.json`` and ``junit.xml``.
+    """
+    out = tmp_path_factory.mktemp("shipped")
+    args = ["run", str(CONFIGS), "--out", str(out), "--no-plots", "--junit", str(out / "junit.xml")]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    return out

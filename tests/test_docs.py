@@ -217,11 +217,9 @@ def _pattern(key: str) -> re.Pattern:
 
 
 @pytest.fixture(scope="session")
-def summaries(tmp_path_factory) -> dict[str, list[tuple[str, dict]]]:
+def summaries(shipped_run) -> dict[str, list[tuple[str, dict]]]:
     """Run kind to ``(case name, summary.json)`` of every shipped case, run once a session."""
-    out = tmp_path_factory.mktemp("shipped")
-    result = CliRunner().invoke(main, ["run", str(CONFIGS), "--out", str(out), "--no-plots"])
-    assert result.exit_code == 0, result.output
+    out = shipped_run
     found: dict[str, list[tuple[str, dict]]] = {}
     for path in sorted(CONFIGS.glob("*.yaml")):
         summary = json.loads((out / path.stem / "summary.json").read_text(encoding="utf-8"))

@@ -7,6 +7,12 @@ import math
 import numpy as np
 
 PERCENTILES = (1, 5, 25, 50, 75, 95, 99)
+EXTREMES_KEYS = ("n_missing", "min.value", "max.value")
+"""The keys of :func:`extremes` (and ``min.at.<input>``, ``max.at.<input>``)."""
+DISTRIBUTION_KEYS = ("n", "n_missing", *(f"p{p}" for p in PERCENTILES), "mean", "std", "min", "max")
+"""The keys of :func:`distribution`."""
+PROBABILITY_KEYS = ("value", "n", "count", "ci95_low", "ci95_high")
+"""The keys of :func:`probability`."""
 Z_95 = 1.959963984540054  # two-sided 95 % normal quantile
 
 

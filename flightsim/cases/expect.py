@@ -175,6 +175,39 @@ def evaluate(expectations: Expectations, results: Mapping) -> list[Outcome]:
     return outcomes
 
 
+def check_paths(expectations: Expectations, patterns: tuple[str, ...]) -> None:
+    """Refuse a check whose path none of ``patterns`` (the results a run will have) stands for.
+
+    A pattern is a dotted path in which ``*`` stands for one key or list element and ``**``
+    for anything below (:mod:`flightsim.studies.paths`).
+
+    Raises
+    ------
+    CaseError
+        As :func:`evaluate` would after the run, with the nearest declared path.
+    """
+    for check in expectations.checks:
+        if not any(matches(check.path, p) for p in patterns):
+            shown = list(dict.fromkeys(_fill(p, check.path) for p in patterns))
+            raise CaseError(f"`expect.{check.path}` names no result{_nearest(check.path, shown)}")
+
+
+def _fill(pattern: str, path: str) -> str:
+    """``pattern`` with each ``*`` taken from ``path`` where it has that part (for the suggestion)."""
+    parts = path.split(".")
+    filled = [parts[i] if w == "*" and i < len(parts) else w for i, w in enumerate(pattern.split("."))]
+    return ".".join(filled).replace(".**", ".…").replace("*", "<name>")
+
+
+def matches(path: str, pattern: str) -> bool:
+    """Whether the dotted ``path`` is one of those ``pattern`` stands for."""
+    parts, want = path.split("."), pattern.split(".")
+    if "**" in want:
+        head = want[: want.index("**")]
+        return len(parts) > len(head) and all(w in ("*", p) for w, p in zip(head, parts, strict=False))
+    return len(parts) == len(want) and all(w in ("*", p) for w, p in zip(want, parts, strict=True))
+
+
 def lookup(tree: object, path: str) -> object:
     """``tree`` followed along dotted ``path``; lists by index or by their elements' ``name``."""
     node = tree

@@ -95,6 +95,14 @@ class Ode:
         The per-case result a sweep plots unless the case names one.
     dispersion_results : tuple of str
         The per-case results a dispersion summarises unless the case names them.
+    result_paths : callable, optional
+        ``result_paths(case) -> tuple of str``: every dotted path ``results(trajectory, case)``
+        has (``*`` one key or list element, ``**`` anything below), so that ``flightsim check``
+        can judge an ``expect:`` path without flying; by default ``final.t_s`` and
+        ``final.<column>``. A test holds it to the real results of every shipped case.
+    batch_result_kinds : mapping, optional
+        What ``batch_results`` returns: name to ``bool`` or ``float`` (a dispersion gives a
+        probability of a bool, percentiles of a float); by default ``final_<column>``, floats.
     """
 
     states: tuple[State, ...]
@@ -106,6 +114,8 @@ class Ode:
     timeseries: Callable | None = None
     sweep_result: str | None = None
     dispersion_results: tuple[str, ...] = ()
+    result_paths: Callable | None = None
+    batch_result_kinds: Mapping[str, type] | None = None
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -145,6 +155,10 @@ class Model:
     scenarios : mapping, optional
         A flag to the bundled scenario it runs when no case file is given
         (``flightsim/models/<name>/cases/<scenario>.yaml``); with several, the last wins.
+    result_paths : callable, optional
+        ``result_paths(case) -> tuple of str | None``: the result paths of the cases ``study``
+        answers itself (patterns as :attr:`Ode.result_paths`); None for a case it leaves to
+        the flight study.
     """
 
     name: str
@@ -156,6 +170,7 @@ class Model:
     study: Callable | None = None
     flags: Mapping[str, Mapping[str, Callable]] = field(default_factory=dict)
     scenarios: Mapping[str, str] = field(default_factory=dict)
+    result_paths: Callable | None = None
 
     def overrides(self, values: Mapping[str, object], option: Callable[[str], str]) -> dict:
         """The dotted keys the flags in ``values`` set, each to ``(value, option(flag))``."""

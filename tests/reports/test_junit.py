@@ -68,9 +68,9 @@ def test_invalid_and_numerical_failures_are_errors(cli, tmp_path, broken_rhs):
     assert root.find("testsuite").get("skipped") == "1"
 
 
-def test_the_shipped_configs_give_one_testcase_each(cli, reuse_default_tune):
-    result, root = junit(cli, CONFIGS)
-    assert result.exit_code == 0, result.output
+def test_the_shipped_configs_give_one_testcase_each(shipped_run):
+    SCHEMA.validate(str(shipped_run / "junit.xml"))
+    root = ET.parse(shipped_run / "junit.xml").getroot()
     names = [c.get("name") for c in root.iter("testcase")]
     assert names == sorted(p.stem for p in CONFIGS.glob("*.yaml"))
     assert not list(root.iter("failure")) and not list(root.iter("error"))

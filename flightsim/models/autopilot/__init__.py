@@ -17,6 +17,7 @@ MODEL = Model(
     words=text.words,
     figures=figures.figures,
     study=study.study,
+    result_paths=study.result_paths,
     flags={
         "gains": {f"controller.{k}": (lambda g, k=k: g[k]) for k in ("kp", "ki", "kd")},
         "no_tune": {"tuning.enabled": lambda _: False},

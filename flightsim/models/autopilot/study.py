@@ -148,3 +148,25 @@ def _check_finite(e: pid.Evaluation) -> None:
 
 def _complex_list(values: np.ndarray) -> list[dict]:
     return [{"re": float(v.real), "im": float(v.imag)} for v in values]
+
+
+# -- result paths (flightsim check: an `expect:` path judged without running) -------------------
+REFERENCE_KEYS = (
+    "tau_s",
+    "wn_radps",
+    "zeta",
+    "overshoot_pct",
+    "rise_time_s",
+    "settling_time_s",
+    "peak_time_s",
+)
+
+
+def result_paths(case) -> tuple[str, ...]:
+    """The paths of :meth:`Tune.results`; the evaluations and the tuner's answer are open below."""
+    return (
+        *("initial.**", "tuned", "tuned.**", "meets_spec"),
+        *(f"reference_model.{key}" for key in REFERENCE_KEYS),
+        *("plant.numerator.*", "plant.denominator.*", "plant.poles.**", "plant.dc_gain", "plant.stable"),
+        *("tuning", "tuning.**"),
+    )

@@ -103,3 +103,25 @@ def extremes(run: Trajectory) -> dict[str, dict[str, float]]:
             "t_max_s": float(run.t[high]),
         }
     return found
+
+
+# -- result paths (flightsim check: an `expect:` path judged without flying) --------------------
+MODE_KEYS = (
+    *("name", "eigenvalue_re", "eigenvalue_im", "wn_radps", "zeta", "period_s", "t_double_s", "t_half_s"),
+    *("group", "oscillatory", "stable"),
+)
+"""The keys of an entry of ``results.modes`` (:meth:`~flightsim.models.b727.modes.Mode.to_plain`)."""
+
+
+def result_paths(case) -> tuple[str, ...]:
+    """The paths of one flight's :func:`results`; modes by name or index."""
+    columns = [s.column for s in model.STATES]
+    return (
+        *("final.t_s", *(f"final.{c}" for c in columns)),
+        *(f"modes.*.{key}" for key in MODE_KEYS),
+        "modes.*.participation.*",
+        *(f"extremes.{c}.{key}" for c in columns for key in ("min", "t_min_s", "max", "t_max_s")),
+        *(f"largest_excursions.{name}.{key}" for name in EXCURSIONS for key in ("deviation", "t_s")),
+        *("trim.u0_ftps", "trim.h0_ft", "trim.weight_lb"),
+        "neutral_states.*",
+    )

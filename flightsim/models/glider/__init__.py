@@ -16,6 +16,7 @@ MODEL = Model(
     words=text.words,
     figures=figures.figures,
     study=study.study,
+    result_paths=study.own_result_paths,
     flags={
         "cl": {"parameters.cl": float, "sweep": lambda _: None},  # one flight, even from a sweep's file
         "sweep_cl": {"sweep": lambda axis: {"cl": axis}},
@@ -30,5 +31,7 @@ MODEL = Model(
         timeseries=study.timeseries,
         sweep_result="x_touchdown_ft",
         dispersion_results=("reaches_land", "x_touchdown_ft", "t_touchdown_s"),
+        result_paths=study.result_paths,
+        batch_result_kinds=study.BATCH_RESULT_KINDS,
     ),
 )

@@ -295,3 +295,26 @@ def cl_study(case) -> Study:
         tables={"sweep.csv": table, "timeseries.csv": timeseries(best_run, case)},
         data=ClStudy(result, cd, best),
     )
+
+
+# -- result paths (flightsim check: an `expect:` path judged without flying) --------------------
+BATCH_RESULT_KINDS = {f.name: bool if f.type in ("bool", bool) else float for f in dataclasses.fields(Flight)}
+"""The per-case results of a sweep or dispersion (:meth:`Flights.columns`), true/false or numbers."""
+
+CL_STUDY_RESULTS = (
+    *("best_cl", "best_x_touchdown_ft", "best_t_touchdown_s", "best_cl_limited_by_grid"),
+    *("cl_reach_min", "cl_reach_max", "cl_reach_limited_by_grid"),
+    *("analytic_best_cl", "analytic_max_glide_ratio", "analytic_steady_glide_range_ft"),
+    *("n_cases", "n_refine_runs"),
+)
+"""The keys of the CL study's results (:func:`cl_study`)."""
+
+
+def result_paths(case) -> tuple[str, ...]:
+    """The paths of one flight's :func:`results`."""
+    return (*BATCH_RESULT_KINDS, "margin_ft")
+
+
+def own_result_paths(case) -> tuple[str, ...] | None:
+    """The paths of the CL study's results; None for the cases the flight study answers."""
+    return CL_STUDY_RESULTS if case.is_cl_sweep else None

@@ -1,0 +1,36 @@
+"""``flightsim check``: validate case files and their ``expect:`` paths without running anything."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from flightsim.cli._run import EXIT_BAD_INPUT, reports_errors
+
+
+@click.command("check")
+@click.argument("cases", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("-q", "--quiet", is_flag=True, help="Print only the files that are not valid.")
+@reports_errors
+def command(cases, quiet):
+    """Validate case files (a folder: every *.yaml and *.yml in it) as `run` does, running nothing.
+
+    Every key and every `expect:` path is checked against what the case's study will give;
+    exit 2 if a file is not valid, with every error.
+    """
+    from flightsim import suite
+
+    files, skipped_files = suite.case_files(cases)
+    for path, why in skipped_files:
+        click.echo(f"skipped {path}: {why}", err=True)
+    loaded = suite.load_all(files)
+    bad = [item for item in loaded if item.error]
+    for item in loaded:
+        if item.error:
+            click.echo(f"INVALID {item.name}: {item.path}", err=False)
+            click.echo(f"Error: {item.error}", err=True)
+        elif not quiet:
+            click.echo(f"ok {item.name}: {item.path}, {len(item.case.expect)} checks")
+    click.echo(f"{len(loaded) - len(bad)}/{len(loaded)} case files valid")
+    raise SystemExit(EXIT_BAD_INPUT if bad else 0)

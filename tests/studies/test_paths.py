@@ -1,0 +1,68 @@
+"""The result paths each study kind declares are those its real results have (no drift)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from flightsim.cases import load_case
+from flightsim.cases.expect import Expectations, check_paths, leaf_paths, matches
+from flightsim.errors import CaseError
+from flightsim.schema import convert
+from flightsim.studies.paths import result_paths
+from tests.conftest import CONFIGS
+
+SHIPPED = sorted(CONFIGS.glob("*.yaml"))
+
+# Declared paths that a shipped case cannot show, each the alternative of one that it does:
+# `tuned` and `tuning` are null when a case does not tune (then they are leaves themselves);
+# a mode that grows has `t_double_s` where a decaying one has `t_half_s`.
+ALTERNATIVES = {"tuned", "tuning", "modes.*.t_double_s"}
+
+
+@pytest.mark.parametrize("config", SHIPPED, ids=lambda p: p.name)
+def test_every_real_result_path_is_declared(config, shipped_run):
+    case = load_case(config)
+    results = json.loads((shipped_run / case.name / "summary.json").read_text())["results"]
+    declared = result_paths(case)
+    leaves = leaf_paths(results)
+    assert leaves, config
+    undeclared = [p for p in leaves if not any(matches(p, d) for d in declared)]
+    assert not undeclared, f"{config.name}: results the study does not declare: {undeclared}"
+    unseen = [d for d in declared if not any(matches(p, d) for p in leaves) and d not in ALTERNATIVES]
+    assert not unseen, f"{config.name}: declared paths its results do not have: {unseen}"
+
+
+def test_a_shipped_case_without_tuning_has_the_alternative_leaves(cli, tmp_path):
+    (tmp_path / "untuned.yaml").write_text("model: autopilot\ntuning: {enabled: false}\n")
+    assert cli("run", "untuned.yaml", "--no-plots").exit_code == 1  # the source's gains miss the spec
+    results = json.loads((tmp_path / "out" / "untuned" / "summary.json").read_text())["results"]
+    assert results["tuned"] is None and results["tuning"] is None
+    declared = result_paths(load_case(tmp_path / "untuned.yaml"))
+    assert all(any(matches(p, d) for d in declared) for p in leaf_paths(results))
+
+
+@pytest.mark.parametrize(
+    ("path", "pattern", "expected"),
+    [
+        ("final.x_ft", "final.x_ft", True),
+        ("final.x_ft", "final.*", True),
+        ("final.x_ft.more", "final.*", False),
+        ("modes.dutch_roll.zeta", "modes.*.zeta", True),
+        ("modes.0.zeta", "modes.*.zeta", True),
+        ("initial.metrics.overshoot_pct", "initial.**", True),
+        ("initial", "initial.**", False),
+        ("finale.x_ft", "final.*", False),
+    ],
+)
+def test_matching(path, pattern, expected):
+    assert matches(path, pattern) is expected
+
+
+def test_a_misspelt_path_is_refused_with_the_nearest_declared_one():
+    """A mode's field is checked; its name is not (modes are named from the eigenvectors)."""
+    expect = convert(Expectations, {"modes.dutch_roll.zta": {"max": 1}}, ("expect",))
+    case = load_case(CONFIGS / "b727_alpha.yaml")
+    with pytest.raises(CaseError, match=r"`expect.modes.dutch_roll.zta` names no result; did you mean"):
+        check_paths(expect, result_paths(case))
