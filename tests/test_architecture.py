@@ -82,6 +82,7 @@ FORBIDDEN = {
     "flightsim.studies": ("flightsim.cli", "flightsim.api"),
     "flightsim.models": ("flightsim.cli", "flightsim.api"),
     "flightsim.output": ("flightsim.models", "flightsim.studies", "flightsim.cli", "flightsim.api"),
+    "flightsim.reports": ("flightsim.models", "flightsim.cases", "flightsim.studies", "flightsim.integrate"),
 }
 COMMON = ("flightsim.cli", "flightsim.api", "flightsim.suite")
 
