@@ -201,7 +201,8 @@ def test_bad_b727_case_exits_2_names_the_key_and_writes_nothing(cli, tmp_path, t
     assert result.exit_code == 2, result.output
     assert "bad.yaml" in result.stderr and message in result.stderr
     written = [f for f in files_under(tmp_path) if f != "bad.yaml"]
-    assert written == [] or (command == "run" and written == ["out/index.json"] and "expect" in text)
+    # `run` writes its index and report on every run (for CI), no case folder
+    assert written == [] or (command == "run" and written == ["out/index.json", "out/report.html"])
 
 
 def test_a_glider_case_given_to_b727_is_refused(cli, tmp_path):

@@ -17,8 +17,12 @@ SHIPPED = sorted(CONFIGS.glob("*.yaml"))
 
 # Declared paths that a shipped case cannot show, each the alternative of one that it does:
 # `tuned` and `tuning` are null when a case does not tune (then they are leaves themselves);
-# a mode that grows has `t_double_s` where a decaying one has `t_half_s`.
-ALTERNATIVES = {"tuned", "tuning", "modes.*.t_double_s"}
+# a mode is declared by name and by index, and leaf_paths names list elements by name.
+ALTERNATIVES = {"tuned", "tuning"}
+
+
+def alternative(pattern: str) -> bool:
+    return pattern in ALTERNATIVES or (pattern.startswith("modes.") and pattern.split(".")[1].isdigit())
 
 
 @pytest.mark.parametrize("config", SHIPPED, ids=lambda p: p.name)
@@ -30,7 +34,7 @@ def test_every_real_result_path_is_declared(config, shipped_run):
     assert leaves, config
     undeclared = [p for p in leaves if not any(matches(p, d) for d in declared)]
     assert not undeclared, f"{config.name}: results the study does not declare: {undeclared}"
-    unseen = [d for d in declared if not any(matches(p, d) for p in leaves) and d not in ALTERNATIVES]
+    unseen = [d for d in declared if not any(matches(p, d) for p in leaves) and not alternative(d)]
     assert not unseen, f"{config.name}: declared paths its results do not have: {unseen}"
 
 
@@ -61,8 +65,10 @@ def test_matching(path, pattern, expected):
 
 
 def test_a_misspelt_path_is_refused_with_the_nearest_declared_one():
-    """A mode's field is checked; its name is not (modes are named from the eigenvectors)."""
-    expect = convert(Expectations, {"modes.dutch_roll.zta": {"max": 1}}, ("expect",))
     case = load_case(CONFIGS / "b727_alpha.yaml")
-    with pytest.raises(CaseError, match=r"`expect.modes.dutch_roll.zta` names no result; did you mean"):
-        check_paths(expect, result_paths(case))
+    for path, nearest in (("modes.dutch_roll.zta", "modes.dutch_roll.zeta"), ("modes.dutch_rol.zeta", "")):
+        expect = convert(Expectations, {path: {"max": 1}}, ("expect",))
+        with pytest.raises(CaseError, match=rf"`expect.{path}` names no result; did you mean `{nearest}"):
+            check_paths(expect, result_paths(case))
+    by_index = convert(Expectations, {"modes.0.zeta": {"max": 1}, "modes.dutch_roll.zeta": 0}, ())
+    check_paths(by_index, result_paths(case))  # by index and by name: no error

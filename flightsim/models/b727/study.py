@@ -106,11 +106,16 @@ def extremes(run: Trajectory) -> dict[str, dict[str, float]]:
 
 
 # -- result paths (flightsim check: an `expect:` path judged without flying) --------------------
-MODE_KEYS = (
-    *("name", "eigenvalue_re", "eigenvalue_im", "wn_radps", "zeta", "period_s", "t_double_s", "t_half_s"),
-    *("group", "oscillatory", "stable"),
-)
-"""The keys of an entry of ``results.modes`` (:meth:`~flightsim.models.b727.modes.Mode.to_plain`)."""
+def mode_paths(p) -> list[str]:
+    """The paths of ``results.modes``, by name and by index: the modes at trim are known from
+    the parameters alone (an eigen-decomposition, no flight)."""
+    from flightsim.cases.expect import leaf_paths
+
+    paths = []
+    for i, mode in enumerate(m.to_plain() for m in modal.natural_modes(p)):
+        for leaf in leaf_paths(mode):
+            paths += [f"modes.{mode['name']}.{leaf}", f"modes.{i}.{leaf}"]
+    return paths
 
 
 def result_paths(case) -> tuple[str, ...]:
@@ -118,8 +123,7 @@ def result_paths(case) -> tuple[str, ...]:
     columns = [s.column for s in model.STATES]
     return (
         *("final.t_s", *(f"final.{c}" for c in columns)),
-        *(f"modes.*.{key}" for key in MODE_KEYS),
-        "modes.*.participation.*",
+        *mode_paths(case.parameters),
         *(f"extremes.{c}.{key}" for c in columns for key in ("min", "t_min_s", "max", "t_max_s")),
         *(f"largest_excursions.{name}.{key}" for name in EXCURSIONS for key in ("deviation", "t_s")),
         *("trim.u0_ftps", "trim.h0_ft", "trim.weight_lb"),
