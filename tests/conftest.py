@@ -80,7 +80,7 @@ def reuse_default_tune(default_tune, monkeypatch):
     calls = []
 
     def tune(*args, **kwargs):
-        calls.append(args == key and not kwargs)
+        calls.append(args == key and set(kwargs) <= {"progress"})  # progress changes no answer
         return default_tune.study.data.tuning if calls[-1] else real(*args, **kwargs)
 
     monkeypatch.setattr(pid, "tune", tune)

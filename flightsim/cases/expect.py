@@ -175,8 +175,11 @@ def evaluate(expectations: Expectations, results: Mapping) -> list[Outcome]:
     return outcomes
 
 
-def check_paths(expectations: Expectations, patterns: tuple[str, ...]) -> None:
+def check_paths(expectations: Expectations, patterns: tuple[str, ...] | None) -> None:
     """Refuse a check whose path none of ``patterns`` (the results a run will have) stands for.
+
+    ``patterns`` None (a model that does not declare its results) checks nothing here: the
+    paths are then judged after the run, by :func:`evaluate`.
 
     A pattern is a dotted path in which ``*`` stands for one key or list element and ``**``
     for anything below (:mod:`flightsim.studies.paths`).
@@ -186,7 +189,7 @@ def check_paths(expectations: Expectations, patterns: tuple[str, ...]) -> None:
     CaseError
         As :func:`evaluate` would after the run, with the nearest declared path.
     """
-    for check in expectations.checks:
+    for check in [] if patterns is None else expectations.checks:
         if not any(matches(check.path, p) for p in patterns):
             shown = list(dict.fromkeys(_fill(p, check.path) for p in patterns))
             raise CaseError(f"`expect.{check.path}` names no result{_nearest(check.path, shown)}")

@@ -90,7 +90,7 @@ def run_case(case, config: Path | None, out: Path | None, plots: bool) -> None:
     out = out or Path("out") / case.name
     try:
         with progress.to_stderr():
-            report = execute(case, out, plots=plots, progress=progress.callback(f"{case.name}: integrating"))
+            report = execute(case, out, plots=plots, progress=progress.callback(case.name))
     except CaseError as err:
         raise err.located(file=str(config) if config else "the command line") from None
     click.echo(text.answer(case, report.study))

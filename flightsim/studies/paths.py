@@ -14,31 +14,40 @@ from flightsim import models
 from flightsim.analysis.ensemble import DISTRIBUTION_KEYS, EXTREMES_KEYS, PROBABILITY_KEYS
 
 
-def result_paths(case) -> tuple[str, ...]:
-    """Every path of ``results`` a run of ``case`` gives, as patterns."""
+def result_paths(case) -> tuple[str, ...] | None:
+    """Every path of ``results`` a run of ``case`` gives, as patterns; None if the model does not
+    say (a study or ``results`` of its own without declared paths: checked after the run)."""
     model = models.get(case.model)
     if model.result_paths is not None:
         found = model.result_paths(case)
         if found is not None:
             return tuple(found)
+    elif model.study is not None:
+        return None
     ode = model.ode
     if getattr(case, "sweep", None) is not None or getattr(case, "dispersion", None) is not None:
         return ensemble_paths(ode, case)
     if ode.result_paths is not None:
         return tuple(ode.result_paths(case))
+    if ode.results is not None:
+        return None
     return ("final.t_s", *(f"final.{c}" for c in ode.columns))
 
 
-def batch_kinds(ode) -> dict[str, type]:
-    """The per-case results of a batch, each ``bool`` or ``float``."""
+def batch_kinds(ode) -> dict[str, type] | None:
+    """The per-case results of a batch, each ``bool`` or ``float`` (None if not declared)."""
     if ode.batch_result_kinds is not None:
         return dict(ode.batch_result_kinds)
+    if ode.batch_results is not None:
+        return None
     return {f"final_{c}": float for c in ode.columns}
 
 
-def ensemble_paths(ode, case) -> tuple[str, ...]:
+def ensemble_paths(ode, case) -> tuple[str, ...] | None:
     """The results of a sweep (extremes of one result) or a dispersion (its distributions)."""
     kinds = batch_kinds(ode)
+    if kinds is None:
+        return None
     if case.sweep is not None:
         inputs = _inputs(case, case.sweep.axes)
         at = [f"{end}.at.{name}" for end in ("min", "max") for name in inputs]

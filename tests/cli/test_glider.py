@@ -139,7 +139,8 @@ def test_bad_case_exits_2_names_the_key_and_writes_nothing(cli, tmp_path, text, 
     assert "Traceback" not in result.output
     assert result.stderr.count("\n") <= 3
     written = [f for f in files_under(tmp_path) if f != "bad.yaml"]
-    assert written == [] or (command == "run" and written == ["out/index.json"] and "expect" in text)
+    # `run` writes its index and report on every run (for CI), no case folder
+    assert written == [] or (command == "run" and written == ["out/index.json", "out/report.html"])
 
 
 def test_unreadable_config_exits_2(cli, tmp_path):

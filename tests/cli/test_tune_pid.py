@@ -221,7 +221,9 @@ def test_bad_entries_exit_2_name_the_key_and_write_nothing(cli, tmp_path, text, 
     assert result.exit_code == 2, result.output
     assert "bad.yaml" in result.stderr and message in result.stderr
     assert "Traceback" not in result.output
-    assert files_under(tmp_path) == ["bad.yaml"]
+    # `run` writes its index and report on every run (for CI), no case folder
+    written = ["bad.yaml", *(["out/index.json", "out/report.html"] if command == "run" else [])]
+    assert files_under(tmp_path) == written
 
 
 @pytest.mark.parametrize(

@@ -352,16 +352,20 @@ def _better(a: tuple[float, float], b: tuple[float, float]) -> bool:
     return a[0] < b[0] or (a[0] == b[0] and a[1] < b[1])
 
 
-def tune(plant: Plant, start: Gains, spec: Specification, options) -> Tuned:
+def tune(plant: Plant, start: Gains, spec: Specification, options, progress=None) -> Tuned:
     """The gains within ``options.bounds`` that best match the reference model within the limits.
 
     ``options`` has ``bounds`` (``kp``, ``ki``, ``kd``, each with ``min`` and ``max``), ``starts``
     (extra starts besides ``start``), ``seed`` and ``max_evaluations`` (per start).
+    ``progress(fraction)``, if given, hears the share of the starts done.
     """
     began = time.perf_counter()
     problem = _Problem(plant, start, spec, options.bounds)
     runs = []
-    for u0 in _starts(problem, options.starts, options.seed):
+    starts = _starts(problem, options.starts, options.seed)
+    for i, u0 in enumerate(starts):
+        if progress is not None:
+            progress(i / len(starts))
         before = problem.evaluations
         u = u0
         if problem.free.size:

@@ -30,7 +30,7 @@ def study(case, progress=None) -> Study:
     """Evaluate (and tune) the case's gains; the study of every autopilot case."""
     began = time.perf_counter()
     try:
-        tune = Tune(case)
+        tune = Tune(case, progress)
     except np.linalg.LinAlgError as err:
         raise IntegrationError(f"the closed-loop analysis failed: {err}") from err
     _, columns = tune.table()
@@ -47,14 +47,15 @@ def study(case, progress=None) -> Study:
 class Tune:
     """The starting gains evaluated, tuned if the case asks, and the reference model: a tune-pid run."""
 
-    def __init__(self, case):
+    def __init__(self, case, progress=None):
         self.case = case
         plant, spec = case.plant, case.specification
         self.initial = pid.evaluate(plant, case.controller.gains, spec)
         self.tuning = None
         self.tuned = None
         if case.tuning.enabled:
-            self.tuning = pid.tune(plant, case.controller.gains, spec, case.tuning)
+            more = {} if progress is None else {"progress": progress}
+            self.tuning = pid.tune(plant, case.controller.gains, spec, case.tuning, **more)
             self.tuned = pid.evaluate(plant, self.tuning.gains, spec)
         self.reference = spec.reference_model()
         self.reference_metrics = lti.step_metrics(self.reference)

@@ -219,6 +219,16 @@ def test_tuner_is_deterministic():
     assert first.gains == again.gains and first.evaluations == again.evaluations
 
 
+def test_tuner_reports_its_progress_start_by_start_and_the_same_answer():
+    case = default_case("autopilot")
+    options = dataclasses.replace(case.tuning, starts=3, max_evaluations=100)
+    heard = []
+    quiet = pid.tune(PLANT, START, SPEC, options)
+    told = pid.tune(PLANT, START, SPEC, options, progress=heard.append)
+    assert heard == [0.0, 0.25, 0.5, 0.75]  # the given start and 3 more: 4 starts
+    assert told.gains == quiet.gains
+
+
 def test_tuner_respects_bounds_and_fixed_gains():
     """The original's surviving Ki and Kd held fixed: the tuner chooses Kp alone."""
     bounds = dataclasses.replace(
