@@ -31,6 +31,7 @@ def command(cases, quiet):
             click.echo(f"INVALID {item.name}: {item.path}", err=False)
             click.echo(f"Error: {item.error}", err=True)
         elif not quiet:
-            click.echo(f"ok {item.name}: {item.path}, {len(item.case.expect)} checks")
+            n = len(item.case.expect)
+            click.echo(f"ok {item.name}: {item.path}, {n} check{'' if n == 1 else 's'}")
     click.echo(f"{len(loaded) - len(bad)}/{len(loaded)} case files valid")
     raise SystemExit(EXIT_BAD_INPUT if bad else 0)

@@ -36,7 +36,7 @@ def test_a_misspelt_expect_path_exits_2_before_any_simulation(cli, tmp_path, no_
     assert result.stderr == f"Error: {error}\n"
     assert result.stdout.splitlines() == [
         f"INVALID a: {tmp_path / 'a.yaml'}",
-        f"ok b: {tmp_path / 'b.yaml'}, 1 checks",
+        f"ok b: {tmp_path / 'b.yaml'}, 1 check",
         "1/2 case files valid",
     ]
     run = cli("run", tmp_path, "--no-plots")  # run refuses it the same way, before anything runs

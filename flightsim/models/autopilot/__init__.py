@@ -7,15 +7,23 @@ how it is worded and drawn. It is not an ODE model: its loop is linear and analy
 """
 
 from flightsim.models import Model
-from flightsim.models.autopilot import figures, study, text
+from flightsim.models.autopilot import study, text
 from flightsim.models.autopilot.case import AutopilotCase
+
+
+def _figures(case, found):
+    """Its figures; matplotlib is imported when a run draws, not when the model loads (`check`)."""
+    from flightsim.models.autopilot import figures
+
+    return figures.figures(case, found)
+
 
 MODEL = Model(
     name="autopilot",
     title="pitch autopilot",
     case=AutopilotCase,
     words=text.words,
-    figures=figures.figures,
+    figures=_figures,
     study=study.study,
     result_paths=study.result_paths,
     flags={

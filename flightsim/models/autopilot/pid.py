@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import minimize
-from scipy.stats import qmc
 
 from flightsim.analysis import frequency, lti
 from flightsim.models.autopilot.equations import Gains, Plant, Specification, closed_loop, loop_tf
@@ -302,6 +301,8 @@ def _starts(problem: _Problem, count: int, seed: int) -> list[np.ndarray]:
     first = np.clip(problem.scaled(problem.start), 0.0, 1.0)
     if count == 0 or problem.free.size == 0:
         return [first]
+    from scipy.stats import qmc  # here: scipy.stats costs a second import of the model
+
     sampler = qmc.LatinHypercube(d=problem.free.size, seed=seed)
     return [first, *sampler.random(count)]
 

@@ -7,15 +7,23 @@ the scenarios that ship with it (the source's cases (a) and (b)).
 """
 
 from flightsim.models import Model, Ode
-from flightsim.models.b727 import equations, figures, study, text
+from flightsim.models.b727 import equations, study, text
 from flightsim.models.b727.case import B727Case
+
+
+def _figures(case, found):
+    """Its figures; matplotlib is imported when a run draws, not when the model loads (`check`)."""
+    from flightsim.models.b727 import figures
+
+    return figures.figures(case, found)
+
 
 MODEL = Model(
     name="b727",
     title="Boeing 727",
     case=B727Case,
     words=text.words,
-    figures=figures.figures,
+    figures=_figures,
     flags={
         "alpha0": {"initial.alpha_rad": float},
         "beta0": {"initial.beta_rad": float},
