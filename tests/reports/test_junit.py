@@ -84,3 +84,14 @@ def test_the_schema_refuses_what_reporters_would_drop(tmp_path):
     (tmp_path / "b.xml").write_text('<testsuites><testsuite name="s" tests="one"/></testsuites>')
     for name in ("a.xml", "b.xml"):
         assert not SCHEMA.is_valid(str(tmp_path / name))
+
+
+def test_a_models_own_verdict_is_a_study_failure(cli, tmp_path):
+    """The source's starting gains, evaluated without tuning, miss the autopilot's specification."""
+    (tmp_path / "untuned.yaml").write_text("model: autopilot\ntuning: {enabled: false}\n")
+    result, root = junit(cli, tmp_path / "untuned.yaml")
+    assert result.exit_code == 1
+    (case,) = root.iter("testcase")
+    (failure,) = case.findall("failure")
+    assert failure.get("type") == "study" and failure.get("message") == failure.text
+    assert case.get("classname") == "autopilot" and root.find("testsuite").get("failures") == "1"
