@@ -80,8 +80,21 @@ def reuse_default_tune(default_tune, monkeypatch):
     calls = []
 
     def tune(*args, **kwargs):
-        calls.append(args == key and not kwargs)
+        calls.append(args == key and set(kwargs) <= {"progress"})  # progress changes no answer
         return default_tune.study.data.tuning if calls[-1] else real(*args, **kwargs)
 
     monkeypatch.setattr(pid, "tune", tune)
     return calls
+
+
+@pytest.fixture(scope="session")
+def shipped_run(tmp_path_factory) -> Path:
+    """``flightsim run configs/ --no-plots --junit junit.xml`` once a session: its ``--out`` folder.
+
+    The shipped cases' ``summary.json`` (docs, result paths), ``index.json`` and ``junit.xml``.
+    """
+    out = tmp_path_factory.mktemp("shipped")
+    args = ["run", str(CONFIGS), "--out", str(out), "--no-plots", "--junit", str(out / "junit.xml")]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    return out

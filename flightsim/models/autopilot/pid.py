@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import minimize
-from scipy.stats import qmc
 
 from flightsim.analysis import frequency, lti
 from flightsim.models.autopilot.equations import Gains, Plant, Specification, closed_loop, loop_tf
@@ -302,6 +301,8 @@ def _starts(problem: _Problem, count: int, seed: int) -> list[np.ndarray]:
     first = np.clip(problem.scaled(problem.start), 0.0, 1.0)
     if count == 0 or problem.free.size == 0:
         return [first]
+    from scipy.stats import qmc  # here: scipy.stats costs a second import of the model
+
     sampler = qmc.LatinHypercube(d=problem.free.size, seed=seed)
     return [first, *sampler.random(count)]
 
@@ -352,16 +353,20 @@ def _better(a: tuple[float, float], b: tuple[float, float]) -> bool:
     return a[0] < b[0] or (a[0] == b[0] and a[1] < b[1])
 
 
-def tune(plant: Plant, start: Gains, spec: Specification, options) -> Tuned:
+def tune(plant: Plant, start: Gains, spec: Specification, options, progress=None) -> Tuned:
     """The gains within ``options.bounds`` that best match the reference model within the limits.
 
     ``options`` has ``bounds`` (``kp``, ``ki``, ``kd``, each with ``min`` and ``max``), ``starts``
     (extra starts besides ``start``), ``seed`` and ``max_evaluations`` (per start).
+    ``progress(fraction)``, if given, hears the share of the starts done.
     """
     began = time.perf_counter()
     problem = _Problem(plant, start, spec, options.bounds)
     runs = []
-    for u0 in _starts(problem, options.starts, options.seed):
+    starts = _starts(problem, options.starts, options.seed)
+    for i, u0 in enumerate(starts):
+        if progress is not None:
+            progress(i / len(starts))
         before = problem.evaluations
         u = u0
         if problem.free.size:

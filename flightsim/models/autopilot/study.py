@@ -30,7 +30,7 @@ def study(case, progress=None) -> Study:
     """Evaluate (and tune) the case's gains; the study of every autopilot case."""
     began = time.perf_counter()
     try:
-        tune = Tune(case)
+        tune = Tune(case, progress)
     except np.linalg.LinAlgError as err:
         raise IntegrationError(f"the closed-loop analysis failed: {err}") from err
     _, columns = tune.table()
@@ -47,14 +47,15 @@ def study(case, progress=None) -> Study:
 class Tune:
     """The starting gains evaluated, tuned if the case asks, and the reference model: a tune-pid run."""
 
-    def __init__(self, case):
+    def __init__(self, case, progress=None):
         self.case = case
         plant, spec = case.plant, case.specification
         self.initial = pid.evaluate(plant, case.controller.gains, spec)
         self.tuning = None
         self.tuned = None
         if case.tuning.enabled:
-            self.tuning = pid.tune(plant, case.controller.gains, spec, case.tuning)
+            more = {} if progress is None else {"progress": progress}
+            self.tuning = pid.tune(plant, case.controller.gains, spec, case.tuning, **more)
             self.tuned = pid.evaluate(plant, self.tuning.gains, spec)
         self.reference = spec.reference_model()
         self.reference_metrics = lti.step_metrics(self.reference)
@@ -152,3 +153,26 @@ def _check_finite(e: pid.Evaluation) -> None:
 
 def _complex_list(values: np.ndarray) -> list[dict]:
     return [{"re": float(v.real), "im": float(v.imag)} for v in values]
+
+
+# -- result paths (flightsim check: an `expect:` path judged without running) -------------------
+REFERENCE_KEYS = (
+    "tau_s",
+    "wn_radps",
+    "zeta",
+    "overshoot_pct",
+    "rise_time_s",
+    "settling_time_s",
+    "peak_time_s",
+)
+
+
+def result_paths(case) -> tuple[str, ...]:
+    """The paths of :meth:`Tune.results`; the evaluations and the tuner's answer are open below."""
+    return (
+        *("initial.**", "tuned", "tuned.**", "meets_spec"),
+        *(f"reference_model.{key}" for key in REFERENCE_KEYS),
+        *("plant.numerator.*", "plant.denominator.*", "plant.poles.**", "plant.dc_gain", "plant.stable"),
+        *("plant.sign", "plant.model", "plant.input", "plant.output"),
+        *("tuning", "tuning.**"),
+    )

@@ -7,16 +7,25 @@ the scenarios that ship with it (the source's cases (a) and (b)).
 """
 
 from flightsim.models import Model, Ode
-from flightsim.models.b727 import equations, figures, study, text
+from flightsim.models.b727 import equations, study, text
 from flightsim.models.b727.case import B727Case
+
+
+def _figures(case, found):
+    """Its figures; matplotlib is imported when a run draws, not when the model loads (`check`)."""
+    from flightsim.models.b727 import figures
+
+    return figures.figures(case, found)
+
 
 MODEL = Model(
     name="b727",
     title="Boeing 727",
     case=B727Case,
     words=text.words,
-    figures=figures.figures,
+    figures=_figures,
     study=study.study,
+    result_paths=study.own_result_paths,
     linearize=study.linearize,
     flags={
         "alpha0": {"initial.alpha_rad": float},
@@ -35,5 +44,6 @@ MODEL = Model(
         results=study.results,
         sweep_result="final_y_ft",
         dispersion_results=("final_x_ft", "final_y_ft", "final_h_ft", "final_psi_rad"),
+        result_paths=study.result_paths,
     ),
 )

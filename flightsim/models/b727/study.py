@@ -146,3 +146,44 @@ def extremes(run: Trajectory) -> dict[str, dict[str, float]]:
             "t_max_s": float(run.t[high]),
         }
     return found
+
+
+# -- result paths (flightsim check: an `expect:` path judged without flying) --------------------
+def mode_paths(p) -> list[str]:
+    """The paths of ``results.modes``, by name and by index: the modes at trim are known from
+    the parameters alone (an eigen-decomposition, no flight)."""
+    from flightsim.cases.expect import leaf_paths
+
+    paths = []
+    for i, mode in enumerate(m.to_plain() for m in modal.natural_modes(p)):
+        for leaf in leaf_paths(mode):
+            paths += [f"modes.{mode['name']}.{leaf}", f"modes.{i}.{leaf}"]
+    return paths
+
+
+def own_result_paths(case) -> tuple[str, ...] | None:
+    """The paths of what :func:`study` answers: the flight study's, with the commanded trim and
+    the linear model when the case asks for them."""
+    from flightsim.studies import paths
+
+    ensemble = case.sweep is not None or case.dispersion is not None
+    base = paths.ensemble_paths(_model().ode, case) if ensemble else result_paths(case)
+    if base is None:
+        return None
+    extra = ("commanded_trim.**",) if case.trim.enabled else ()
+    if case.linearize.enabled:
+        extra += ("linear_model.file", "linear_model.transfer_functions.**")
+    return (*base, *extra)
+
+
+def result_paths(case) -> tuple[str, ...]:
+    """The paths of one flight's :func:`results`; modes by name or index."""
+    columns = [s.column for s in model.STATES]
+    return (
+        *("final.t_s", *(f"final.{c}" for c in columns)),
+        *mode_paths(case.parameters),
+        *(f"extremes.{c}.{key}" for c in columns for key in ("min", "t_min_s", "max", "t_max_s")),
+        *(f"largest_excursions.{name}.{key}" for name in EXCURSIONS for key in ("deviation", "t_s")),
+        *("trim.u0_ftps", "trim.h0_ft", "trim.weight_lb"),
+        "neutral_states.*",
+    )

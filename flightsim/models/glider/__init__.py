@@ -6,16 +6,25 @@ its case files, ``study`` the answers it reads off a flight and the CL study, ``
 """
 
 from flightsim.models import Model, Ode
-from flightsim.models.glider import equations, figures, study, text
+from flightsim.models.glider import equations, study, text
 from flightsim.models.glider.case import GliderCase
+
+
+def _figures(case, found):
+    """Its figures; matplotlib is imported when a run draws, not when the model loads (`check`)."""
+    from flightsim.models.glider import figures
+
+    return figures.figures(case, found)
+
 
 MODEL = Model(
     name="glider",
     title="glider",
     case=GliderCase,
     words=text.words,
-    figures=figures.figures,
+    figures=_figures,
     study=study.study,
+    result_paths=study.own_result_paths,
     flags={
         "cl": {"parameters.cl": float, "sweep": lambda _: None},  # one flight, even from a sweep's file
         "sweep_cl": {"sweep": lambda axis: {"cl": axis}},
@@ -30,5 +39,7 @@ MODEL = Model(
         timeseries=study.timeseries,
         sweep_result="x_touchdown_ft",
         dispersion_results=("reaches_land", "x_touchdown_ft", "t_touchdown_s"),
+        result_paths=study.result_paths,
+        batch_result_kinds=study.BATCH_RESULT_KINDS,
     ),
 )
