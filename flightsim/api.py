@@ -98,19 +98,44 @@ class Result:
 
         return studies.summary(self._report, [*self.study.tables, *plots.figures(self.case, self.study)])
 
-    def figures(self) -> dict:
-        """Every figure of the run, by name (its file name without ``.png``): matplotlib Figures."""
+    def figures(self, *, dpi: int = 110, title: str | None = None) -> dict:
+        """Every figure of the run, by name (its file name without the format): matplotlib Figures.
+
+        ``dpi`` and ``title`` as for :meth:`save` (the format is chosen when a figure is saved).
+        """
         from flightsim import plots
 
+        rendering = plots.Rendering(dpi=dpi, title=title)
         return {
-            name.removesuffix(".png"): draw() for name, draw in plots.figures(self.case, self.study).items()
+            name.removesuffix(".png"): plots.render(draw, rendering)
+            for name, draw in plots.figures(self.case, self.study).items()
         }
 
-    def save(self, folder: str | os.PathLike, *, plots: bool = True) -> list[Path]:
-        """Write exactly the files the command writes into ``folder``, atomically; return their paths."""
+    def save(
+        self,
+        folder: str | os.PathLike,
+        *,
+        plots: bool = True,
+        format: str = "png",
+        dpi: int = 110,
+        title: str | None = None,
+    ) -> list[Path]:
+        """Write exactly the files the command writes into ``folder``, atomically; return their paths.
+
+        ``format`` is the figures' file format (``png``, ``svg`` or ``pdf``), ``dpi`` their
+        resolution, and ``title``, if given, replaces every figure's own title, as the command's
+        ``--format``, ``--dpi`` and ``--title`` do.
+
+        Raises
+        ------
+        ValueError
+            ``format`` is not one of the three, or ``dpi`` is not between 20 and 1200.
+        """
+        from flightsim import plots as drawing
         from flightsim import studies
 
-        return studies.write(self._report, folder, plots=plots).files
+        rendering = drawing.Rendering(format, dpi, title)
+        return studies.write(self._report, folder, plots=plots, rendering=rendering).files
 
     def __repr__(self) -> str:
         from flightsim import text

@@ -139,9 +139,10 @@ class Outputs:
     def write_csv(self, name: str, columns: Mapping[str, Sequence]) -> None:
         self.write_text(name, csv_text(columns))
 
-    def write_figure(self, name: str, figure: object, dpi: int = 110) -> None:
-        """Save a matplotlib Figure as PNG."""
-        figure.savefig(self._stage(name), format="png", dpi=dpi)
+    def write_figure(self, name: str, figure: object, dpi: int = 110, format: str = "png") -> None:
+        """Save a matplotlib Figure as ``format`` (png, svg or pdf), without a date in the file."""
+        metadata = {"png": {}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}[format]
+        figure.savefig(self._stage(name), format=format, dpi=dpi, metadata=metadata)
 
     @property
     def names(self) -> list[str]:

@@ -9,11 +9,14 @@ what to mark. :func:`figures` gives the figures of any study.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import PurePath
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import ScalarFormatter
 
 SEA = "#4a90c2"
 LAND = "#8c6d46"
@@ -42,6 +45,73 @@ class Panel:
 
 MARGINS_IN = {"left": 1.05, "right": 0.3, "bottom": 0.6, "top": 0.6, "gap": 0.3}
 """Figure margins in inches: room for 7-digit tick labels, an axis label and a title."""
+
+
+FORMATS = ("png", "svg", "pdf")
+"""The file formats figures are written in; PNG unless ``--format`` says otherwise."""
+
+
+@dataclass(frozen=True)
+class Rendering:
+    """How figures are written: file ``format`` (png, svg or pdf), ``dpi``, and a ``title`` that
+    replaces every figure's own (``None``: keep it)."""
+
+    format: str = "png"
+    dpi: int = 110
+    title: str | None = None
+
+    def __post_init__(self):
+        if self.format not in FORMATS:
+            raise ValueError(f"figure format must be one of {', '.join(FORMATS)}, got {self.format!r}")
+        if not 20 <= self.dpi <= 1200:
+            raise ValueError(f"dpi must be between 20 and 1200, got {self.dpi!r}")
+
+    def file_name(self, name: str) -> str:
+        """``trajectory.png`` written as this format: ``trajectory.svg``."""
+        return str(PurePath(name).with_suffix("." + self.format))
+
+
+class Thousands(ScalarFormatter):
+    """Plain tick labels, never an offset or a ``1e6`` multiplier, with thousands separators from
+    10,000 up (``25,000``, ``-492,443``); smaller numbers as matplotlib writes them."""
+
+    def __init__(self):
+        super().__init__(useOffset=False, useMathText=False)
+        self.set_scientific(False)
+
+    def __call__(self, x, pos=None) -> str:
+        text = super().__call__(x, pos)
+        if abs(x) < 1e4:
+            return text
+        whole, dot, fraction = text.partition(".")
+        return re.sub(r"(\d)(?=(\d{3})+$)", r"\1,", whole) + dot + fraction
+
+
+def tidy(figure: Figure) -> Figure:
+    """The rules every figure keeps: linear axes get :class:`Thousands` tick labels."""
+    for ax in figure.axes:
+        for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
+            if scale == "linear":
+                axis.set_major_formatter(Thousands())
+    return figure
+
+
+def render(draw: Callable[[], Figure], rendering: Rendering | None = None) -> Figure:
+    """Draw a figure, keep the rules of :func:`tidy`, and set ``rendering.title`` if given."""
+    rendering = rendering or Rendering()
+    figure = tidy(draw())
+    if rendering.title is not None:
+        retitle(figure, rendering.title)
+    figure.set_dpi(rendering.dpi)
+    return figure
+
+
+def retitle(figure: Figure, title: str) -> None:
+    """Replace the figure's title: its suptitle if it has one, else its first axes' title."""
+    if figure._suptitle is not None:
+        figure.suptitle(title)
+    else:
+        figure.axes[0].set_title(title)
 
 
 def figure_with_axes(

@@ -82,7 +82,7 @@ def load_all(files: Sequence[Path]) -> list[tuple[Path, Case]]:
     return loaded
 
 
-def run_one(path: Path, case: Case, out_root: Path, plots: bool) -> CaseResult:
+def run_one(path: Path, case: Case, out_root: Path, plots: bool, rendering=None) -> CaseResult:
     """Run one case of a batch; turn its failures into a result instead of an exception."""
     from flightsim import text
     from flightsim.studies import execute
@@ -91,7 +91,7 @@ def run_one(path: Path, case: Case, out_root: Path, plots: bool) -> CaseResult:
     result = CaseResult(case.name, str(path), case.model, str(out_dir), "passed", "")
     started = time.perf_counter()
     try:
-        report = execute(case, out_dir, plots=plots)
+        report = execute(case, out_dir, plots=plots, rendering=rendering)
     except CaseError as err:
         result.status = "invalid"
         result.error = result.line = str(err.located(file=str(path)))
@@ -107,10 +107,18 @@ def run_one(path: Path, case: Case, out_root: Path, plots: bool) -> CaseResult:
 
 
 def run_all(
-    loaded: Sequence[tuple[Path, Case]], out_root: Path, *, jobs: int = 1, plots: bool = True
+    loaded: Sequence[tuple[Path, Case]],
+    out_root: Path,
+    *,
+    jobs: int = 1,
+    plots: bool = True,
+    rendering=None,
 ) -> Iterator[CaseResult]:
-    """Run the cases, yielding each result in input order as soon as it and those before it are done."""
-    args = [(path, case, out_root, plots) for path, case in loaded]
+    """Run the cases, yielding each result in input order as soon as it and those before it are done.
+
+    ``rendering`` (a :class:`flightsim.plots.Rendering`) says the figures' format, dpi and title.
+    """
+    args = [(path, case, out_root, plots, rendering) for path, case in loaded]
     if jobs <= 1 or len(args) <= 1:
         for a in args:
             yield run_one(*a)

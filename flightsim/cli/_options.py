@@ -8,6 +8,7 @@ set one key are refused (:func:`merged`).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -102,4 +103,37 @@ out_option = click.option(
     metavar="DIR",
     help="Output folder [default: out/<case name>].",
 )
-plots_option = click.option("--no-plots", is_flag=True, help="Write no PNG plots.")
+plots_option = click.option("--no-plots", is_flag=True, help="Write no figures.")
+
+
+def figure_options(command):
+    """``--format``, ``--dpi`` and ``--title``, given to ``command`` as one ``rendering``
+    (a :class:`flightsim.plots.Rendering`)."""
+
+    @click.option(
+        "--format",
+        "figure_format",
+        type=click.Choice(["png", "svg", "pdf"]),
+        default="png",
+        show_default=True,
+        help="File format of the figures (svg and pdf are vector graphics, for a report).",
+    )
+    @click.option(
+        "--dpi",
+        type=click.IntRange(20, 1200),
+        default=110,
+        show_default=True,
+        help="Resolution of the figures, dots per inch (the size of a PNG; 300 for print).",
+    )
+    @click.option(
+        "--title",
+        metavar="TEXT",
+        help="Title of every figure, in place of its own (a name and a date on a homework).",
+    )
+    @functools.wraps(command)
+    def wrapper(*args, figure_format, dpi, title, **kwargs):
+        from flightsim.plots import Rendering
+
+        return command(*args, rendering=Rendering(figure_format, dpi, title), **kwargs)
+
+    return wrapper

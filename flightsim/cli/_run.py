@@ -82,15 +82,24 @@ def command_of(model: str) -> str:
     return "run"
 
 
-def run_case(case, config: Path | None, out: Path | None, plots: bool) -> None:
-    """Run ``case``, print the answer and the checks, write the files, exit with the verdict."""
+def run_case(case, config: Path | None, out: Path | None, plots: bool, rendering=None) -> None:
+    """Run ``case``, print the answer and the checks, write the files, exit with the verdict.
+
+    ``rendering`` (a :class:`flightsim.plots.Rendering`) says the figures' format, dpi and title.
+    """
     from flightsim import progress, text
     from flightsim.studies import execute
 
     out = out or Path("out") / case.name
     try:
         with progress.to_stderr():
-            report = execute(case, out, plots=plots, progress=progress.callback(f"{case.name}: integrating"))
+            report = execute(
+                case,
+                out,
+                plots=plots,
+                rendering=rendering,
+                progress=progress.callback(f"{case.name}: integrating"),
+            )
     except CaseError as err:
         raise err.located(file=str(config) if config else "the command line") from None
     click.echo(text.answer(case, report.study))

@@ -6,6 +6,7 @@ import click
 
 from flightsim.cli._options import (
     config_option,
+    figure_options,
     key_values,
     out_option,
     plots_option,
@@ -47,13 +48,14 @@ MODEL = "b727"
 @set_option("simulation.rtol=1e-10")
 @out_option
 @plots_option
+@figure_options
 @reports_errors
-def command(alpha0, beta0, t_final, initial, inputs, config, settings, out, no_plots):
+def command(alpha0, beta0, t_final, initial, inputs, config, settings, out, no_plots, rendering):
     """Boeing 727 in six degrees of freedom: a flight from a perturbed trim, and its natural modes."""
     case = build(
         MODEL, {"alpha0": alpha0, "beta0": beta0, "t_final": t_final}, config, initial, inputs, settings
     )
-    run_case(case, config, out, not no_plots)
+    run_case(case, config, out, not no_plots, rendering)
 
 
 command.model = MODEL

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from flightsim.cli._options import plots_option
+from flightsim.cli._options import figure_options, plots_option
 from flightsim.cli._run import reports_errors
 
 
@@ -28,15 +28,16 @@ from flightsim.cli._run import reports_errors
     help="Cases run in parallel processes.",
 )
 @plots_option
+@figure_options
 @reports_errors
-def command(cases, out, jobs, no_plots):
+def command(cases, out, jobs, no_plots, rendering):
     """Run case files (a folder: every *.yaml in it), one line per case; exit 1 if a check fails."""
     from flightsim import progress, suite
 
     loaded = suite.load_all(suite.case_files(cases))
     results = []
     with progress.to_stderr():
-        for result in suite.run_all(loaded, out, jobs=jobs, plots=not no_plots):
+        for result in suite.run_all(loaded, out, jobs=jobs, plots=not no_plots, rendering=rendering):
             progress.clear()
             click.echo(result.summary_line())
             if result.error:

@@ -6,6 +6,7 @@ import click
 
 from flightsim.cli._options import (
     config_option,
+    figure_options,
     numbers,
     out_option,
     plots_option,
@@ -28,15 +29,16 @@ MODEL = "autopilot"
 @set_option("specification.tau_s=0.5")
 @out_option
 @plots_option
+@figure_options
 @reports_errors
-def command(gains, no_tune, config, settings, out, no_plots):
+def command(gains, no_tune, config, settings, out, no_plots, rendering):
     """Tune the pitch autopilot's PID gains to the specification and report both sets of gains.
 
     Exit 0 when the tuned (or, with --no-tune, the evaluated) gains meet the specification,
     1 when they cannot.
     """
     case = build(MODEL, {"gains": gains, "no_tune": no_tune}, config, settings)
-    run_case(case, config, out, not no_plots)
+    run_case(case, config, out, not no_plots, rendering)
 
 
 command.model = MODEL

@@ -104,16 +104,24 @@ def summary(report: Report, files: list[str]) -> dict:
     }
 
 
-def execute(case, out_dir: str | Path, *, plots: bool = True, progress: Progress | None = None) -> Report:
+def execute(
+    case,
+    out_dir: str | Path,
+    *,
+    plots: bool = True,
+    rendering=None,
+    progress: Progress | None = None,
+) -> Report:
     """Run ``case``, judge its ``expect:`` checks and write every result file into ``out_dir``.
 
     Nothing is written unless everything succeeded: an error in the model, in a check's path or
-    in a figure leaves ``out_dir`` as it was.
+    in a figure leaves ``out_dir`` as it was. ``rendering`` (a :class:`flightsim.plots.Rendering`)
+    says the figures' format, dpi and title.
     """
-    return write(judge(case, study(case, progress)), out_dir, plots=plots)
+    return write(judge(case, study(case, progress)), out_dir, plots=plots, rendering=rendering)
 
 
-def write(report: Report, out_dir: str | Path, *, plots: bool = True) -> Report:
+def write(report: Report, out_dir: str | Path, *, plots: bool = True, rendering=None) -> Report:
     """Write ``report``'s tables, figures and ``summary.json`` into ``out_dir``, all or nothing.
 
     Files that an earlier run listed in the folder's ``summary.json`` and this run does not
@@ -123,6 +131,7 @@ def write(report: Report, out_dir: str | Path, *, plots: bool = True) -> Report:
     from flightsim import plots as drawing
     from flightsim.output import Outputs
 
+    rendering = rendering or drawing.Rendering()
     out_dir = Path(out_dir)
     previous = _previous_files(out_dir)
     with Outputs(out_dir) as out:
@@ -130,7 +139,8 @@ def write(report: Report, out_dir: str | Path, *, plots: bool = True) -> Report:
             out.write_csv(name, table)
         if plots:
             for name, draw in drawing.figures(report.case, report.study).items():
-                out.write_figure(name, draw())
+                figure = drawing.render(draw, rendering)
+                out.write_figure(rendering.file_name(name), figure, rendering.dpi, rendering.format)
         written = summary(report, out.names)
         out.write_json("summary.json", written)
     report.files = list(out.written)

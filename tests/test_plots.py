@@ -1,0 +1,221 @@
+"""Figures (flightsim/plots.py): every figure of every shipped case, rendered, keeps the rules.
+
+The rules of issue 13, checked from the rendered Agg canvas in display coordinates: no two
+texts overlap, no legend or annotation covers a line of its axes, no text leaves the figure,
+every axis with tick labels has a name and a unit in brackets, no offset or ``1e6`` multiplier,
+thousands separators from 10,000 up. SVG and PDF files must open.
+"""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ElementTree
+
+import numpy as np
+import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.path import Path as MplPath
+
+import flightsim
+from flightsim import plots
+from tests.conftest import CONFIGS
+
+SHIPPED = sorted(CONFIGS.glob("*.yaml"))
+
+
+@pytest.fixture(scope="session")
+def shipped_runs():
+    """Every shipped case run once through the API (nothing written): file stem to Result."""
+    return {}
+
+
+def _result(shipped_runs, path):
+    if path.stem not in shipped_runs:
+        shipped_runs[path.stem] = flightsim.run(path)
+    return shipped_runs[path.stem]
+
+
+def _drawn(figure):
+    FigureCanvasAgg(figure).draw()
+    return figure.canvas.get_renderer()
+
+
+def _tick_labels(axis):
+    return [
+        label
+        for tick in axis._update_ticks()
+        for label in (tick.label1, tick.label2)
+        if label.get_visible() and label.get_text()
+    ]
+
+
+def _boxes(figure, renderer):
+    """``(what, bbox)`` of every text of the figure; a legend counts as one box."""
+    found = [(f"figure text {t.get_text()!r}", t.get_window_extent(renderer)) for t in figure.texts]
+    for ax in figure.axes:
+        for t in (ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label, *ax.texts):
+            if t.get_visible() and t.get_text():
+                found.append((f"text {t.get_text()!r}", t.get_window_extent(renderer)))
+        for axis in (ax.xaxis, ax.yaxis):
+            found += [
+                (f"tick label {t.get_text()!r}", t.get_window_extent(renderer)) for t in _tick_labels(axis)
+            ]
+        legend = ax.get_legend()
+        if legend is not None:
+            found.append(
+                (f"legend {[t.get_text() for t in legend.get_texts()]}", legend.get_window_extent(renderer))
+            )
+    return found
+
+
+def _overlap(a, b, slack=1.0):
+    return min(a.x1, b.x1) - max(a.x0, b.x0) > slack and min(a.y1, b.y1) - max(a.y0, b.y0) > slack
+
+
+def _covers_line(box, line):
+    """Whether ``box`` (display coordinates, shrunk by a pixel) crosses ``line``'s drawn path."""
+    xy = line.get_transform().transform(np.asarray(line.get_xydata(), dtype=float))
+    xy = xy[np.all(np.isfinite(xy), axis=1)]
+    inner = box.expanded(1.0, 1.0).padded(-1.0)
+    if not xy.size:
+        return False
+    if line.get_linestyle() in ("None", "none", " ", ""):
+        return bool(
+            np.any(
+                inner.contains_points(xy)
+                if hasattr(inner, "contains_points")
+                else [inner.contains(px, py) for px, py in xy]
+            )
+        )
+    return MplPath(xy).intersects_bbox(inner, filled=False)
+
+
+def _all_figures(shipped_runs):
+    for path in SHIPPED:
+        for name, figure in _result(shipped_runs, path).figures().items():
+            yield f"{path.stem}/{name}", figure
+
+
+CASES = [p.stem for p in SHIPPED]
+
+
+@pytest.mark.parametrize("stem", CASES)
+def test_figures_of_every_shipped_case_keep_the_rules(shipped_runs, stem):
+    result = _result(shipped_runs, CONFIGS / f"{stem}.yaml")
+    problems = []
+    for name, figure in result.figures().items():
+        problems += [f"{stem}/{name}: {p}" for p in _problems(figure)]
+    assert not problems, "\n".join(problems)
+
+
+def _problems(figure):
+    renderer = _drawn(figure)
+    problems = []
+    boxes = _boxes(figure, renderer)
+    page = figure.bbox
+    for what, box in boxes:
+        if box.x0 < page.x0 - 1 or box.y0 < page.y0 - 1 or box.x1 > page.x1 + 1 or box.y1 > page.y1 + 1:
+            problems.append(f"{what} leaves the figure")
+    for i, (what, box) in enumerate(boxes):
+        for other, other_box in boxes[i + 1 :]:
+            if _overlap(box, other_box):
+                problems.append(f"{what} overlaps {other}")
+    for ax in figure.axes:
+        covering = [t for t in ax.texts if t.get_visible() and t.get_text()]
+        labelled = [(f"annotation {t.get_text()!r}", t.get_window_extent(renderer)) for t in covering]
+        if ax.get_legend() is not None:
+            labelled.append(("legend", ax.get_legend().get_window_extent(renderer)))
+        for what, box in labelled:
+            for line in ax.lines:
+                if line.get_visible() and _covers_line(box, line):
+                    problems.append(f"{what} covers the line {line.get_label()!r}")
+        for axis in (ax.xaxis, ax.yaxis):
+            ticks = _tick_labels(axis)
+            if ticks and not re.search(r"\S \[[^\]]+\]$", axis.label.get_text()):
+                problems.append(f"axis label {axis.label.get_text()!r} is not 'name [unit]'")
+            if "_" in axis.label.get_text():
+                problems.append(f"axis label {axis.label.get_text()!r} is a code name")
+            if axis.get_offset_text().get_text():
+                problems.append(f"offset text {axis.get_offset_text().get_text()!r}")
+            for t in ticks:
+                if re.search(r"\d{5}", t.get_text()):
+                    problems.append(f"tick label {t.get_text()!r} has no thousands separator")
+    return problems
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [(25000.0, "25,000"), (-492443.0, "\N{MINUS SIGN}492,443"), (9999.0, "9999"), (1234567.5, "1,234,567.5")],
+)
+def test_thousands_separators_from_ten_thousand(value, text):
+    formatter = plots.Thousands()
+    formatter.set_locs([value - 1, value, value + 1])
+    assert formatter(value) == text
+    assert formatter.get_offset() == ""
+
+
+def test_a_rendering_names_its_files_and_refuses_what_it_cannot_write():
+    assert plots.Rendering("svg").file_name("trajectory.png") == "trajectory.svg"
+    with pytest.raises(ValueError, match="png, svg, pdf"):
+        plots.Rendering("jpg")
+    with pytest.raises(ValueError, match="between 20 and 1200"):
+        plots.Rendering(dpi=5)
+
+
+def test_title_replaces_every_figures_title():
+    result = flightsim.glider()
+    for figure in result.figures(title="Jane Doe, homework 3").values():
+        shown = figure._suptitle.get_text() if figure._suptitle else figure.axes[0].get_title()
+        assert shown == "Jane Doe, homework 3"
+
+
+def _pdf_opens(data: bytes) -> bool:
+    """A pure-Python check: the header, the end marker, and ``startxref`` pointing at the xref table."""
+    if not data.startswith(b"%PDF-1.") or not data.rstrip().endswith(b"%%EOF"):
+        return False
+    offset = int(data[data.rindex(b"startxref") + len(b"startxref") :].split()[0])
+    return data[offset : offset + 4] == b"xref"
+
+
+@pytest.mark.parametrize("fmt", ["svg", "pdf"])
+def test_format_writes_figures_that_open(cli, tmp_path, fmt):
+    result = cli("glider", "--format", fmt, "--dpi", "150", "--title", "Jane Doe")
+    assert result.exit_code == 0, result.output
+    folder = tmp_path / "out" / "glider"
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == sorted(
+        ["timeseries.csv", f"altitude_range_vs_time.{fmt}", f"trajectory.{fmt}", "summary.json"]
+    )
+    for figure in folder.glob(f"*.{fmt}"):
+        data = figure.read_bytes()
+        if fmt == "svg":
+            assert ElementTree.fromstring(data).tag.endswith("svg")
+        else:
+            assert _pdf_opens(data), figure
+
+
+def test_dpi_sets_the_size_of_a_png(cli, tmp_path):
+    import struct
+
+    sizes = []
+    for dpi in ("55", "110"):
+        assert cli("glider", "--dpi", dpi, "--out", dpi).exit_code == 0
+        header = (tmp_path / dpi / "trajectory.png").read_bytes()[16:24]
+        sizes.append(struct.unpack(">II", header))
+    assert sizes[1] == (2 * sizes[0][0], 2 * sizes[0][1])
+
+
+def test_run_takes_the_figure_options(cli, tmp_path):
+    result = cli("run", CONFIGS / "glider.yaml", "--format", "pdf")
+    assert result.exit_code == 0, result.output
+    assert {p.suffix for p in (tmp_path / "out" / "glider").iterdir()} == {".csv", ".json", ".pdf"}
+
+
+def test_api_save_takes_format_dpi_and_title(tmp_path):
+    files = flightsim.glider().save(tmp_path, format="svg", dpi=90, title="Jane Doe")
+    assert sorted(p.name for p in files) == sorted(
+        ["timeseries.csv", "altitude_range_vs_time.svg", "trajectory.svg", "summary.json"]
+    )
+    with pytest.raises(ValueError, match="png, svg, pdf"):
+        flightsim.glider().save(tmp_path / "x", format="gif")
+    assert not (tmp_path / "x").exists()
