@@ -43,6 +43,9 @@ class Panel:
     marks: Sequence[tuple[float, str]] = ()
 
 
+MARK_STYLES = ("--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)))
+"""Line styles of the marked instants of one panel, in order: each its own, told apart in the legend."""
+
 MARGINS_IN = {"left": 1.05, "right": 0.3, "bottom": 0.6, "top": 0.6, "gap": 0.3}
 """Figure margins in inches: room for 7-digit tick labels, an axis label and a title."""
 
@@ -114,15 +117,29 @@ def retitle(figure: Figure, title: str) -> None:
         figure.axes[0].set_title(title)
 
 
+LEGEND_ROW_IN = 0.19
+"""Height of one row of a legend at font size 8, in inches."""
+
+
 def figure_with_axes(
-    width: float, height: float, rows: int = 1, *, sharex: bool = True, gap: float | None = None
+    width: float,
+    height: float,
+    rows: int = 1,
+    *,
+    sharex: bool = True,
+    gap: float | None = None,
+    legend_rows: int = 0,
 ) -> tuple[Figure, list]:
     """A figure of ``rows`` stacked axes with fixed margins in inches.
 
     Fixed margins rather than matplotlib's constrained layout, which costs some 60 ms a figure:
-    every figure here is a column of panels with its legend inside the axes.
+    every figure here is a column of panels with its legend inside the axes, or below them in
+    ``legend_rows`` rows (see :func:`legend_below`), the figure that much taller.
     """
     m = {**MARGINS_IN, **({} if gap is None else {"gap": gap})}
+    below = LEGEND_ROW_IN * legend_rows + (0.2 if legend_rows else 0.0)
+    m["bottom"] += below
+    height += below
     figure = Figure(figsize=(width, height))
     axes = figure.subplots(rows, 1, sharex=sharex, squeeze=False)[:, 0]
     axes_height = (height - m["bottom"] - m["top"] - m["gap"] * (rows - 1)) / rows
@@ -136,6 +153,26 @@ def figure_with_axes(
     return figure, list(axes)
 
 
+def legend_below(figure: Figure, ax, columns: int = 1) -> None:
+    """One legend of every axes' labelled artists, held by ``ax``, under the bottom x axis label
+    where it covers no data (room made by :func:`figure_with_axes`'s ``legend_rows``)."""
+    handles, labels = [], []
+    for each in figure.axes:
+        found = each.get_legend_handles_labels()
+        handles += found[0]
+        labels += found[1]
+    ax.legend(
+        handles,
+        labels,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.1 / figure.get_figheight()),
+        bbox_transform=figure.transFigure,
+        ncols=columns,
+        fontsize=8,
+        frameon=False,
+    )
+
+
 def panels(
     x: np.ndarray,
     rows: Sequence[Panel],
@@ -144,28 +181,25 @@ def panels(
     title: str,
     width: float = 8.0,
     height: float | None = None,
+    legend_rows: int = 0,
 ) -> Figure:
-    """A figure of ``len(rows)`` stacked panels sharing ``x``."""
-    figure, axes = figure_with_axes(width, height or 1.2 + 2.5 * len(rows), len(rows))
+    """A figure of ``len(rows)`` stacked panels sharing ``x``.
+
+    Each panel has its legend inside, or, with ``legend_rows``, room for one legend below
+    (:func:`legend_below`).
+    """
+    figure, axes = figure_with_axes(
+        width, height or 1.2 + 2.5 * len(rows), len(rows), legend_rows=legend_rows
+    )
     for ax, row in zip(axes, rows, strict=True):
         for s in row.series:
             ax.plot(x if s.x is None else s.x, s.y, label=s.label, **s.style)
-        for at, text in row.marks:
-            ax.axvline(at, color=MARK, linestyle="--", linewidth=0.9)
-            ax.annotate(
-                text,
-                xy=(at, 0.97),
-                xycoords=("data", "axes fraction"),
-                rotation=90,
-                ha="right",
-                va="top",
-                fontsize=8,
-                color=MARK,
-            )
+        for (at, text), style in zip(row.marks, MARK_STYLES, strict=False):
+            # In the legend, not written along the line: a rotated label sits on the curves.
+            ax.axvline(at, color=MARK, linewidth=0.9, label=text, linestyle=style)
         ax.set_ylabel(row.ylabel)
-        ax.ticklabel_format(axis="y", useOffset=False)  # 27,004 ft, not "+2.7e4" and 4
         ax.grid(True, alpha=0.4)
-        if any(s.label for s in row.series):
+        if (any(s.label for s in row.series) or row.marks) and not legend_rows:
             ax.legend(fontsize=8, loc="best")
     axes[-1].set_xlabel(xlabel)
     figure.suptitle(title)
@@ -185,22 +219,34 @@ _UNITS = {
 }
 
 
-def label(name: str) -> str:
-    """Axis label from a column name whose suffix is its unit: ``x_touchdown_ft`` -> ``x_touchdown [ft]``."""
+def label(name: str, states=()) -> str:
+    """Axis label from a column name whose suffix is its unit, in words.
+
+    ``x_touchdown_ft`` -> ``x touchdown [ft]``; a name ending in a state's column takes the
+    state's label: ``final_y_ft`` -> ``final lateral displacement y [ft]``, ``initial.h_ft``
+    -> ``initial altitude h [ft]``.
+    """
+    name = name.replace(".", "_")
+    for state in states:
+        if name == state.column or name.endswith("_" + state.column):
+            prefix = name.removesuffix(state.column).replace("_", " ")
+            return f"{prefix}{state.printed} [{state.unit}]"
     stem, _, suffix = name.rpartition("_")
     if stem and suffix in _UNITS:
-        return f"{stem} [{_UNITS[suffix]}]"
-    return f"{name} [-]"
+        return f"{stem.replace('_', ' ')} [{_UNITS[suffix]}]"
+    return f"{name.replace('_', ' ')} [-]"
 
 
-def sweep_line(x: np.ndarray, y: np.ndarray, *, xname: str, yname: str, marks=(), title: str) -> Figure:
+def sweep_line(
+    x: np.ndarray, y: np.ndarray, *, xname: str, yname: str, marks=(), title: str, states=()
+) -> Figure:
     """A swept result against the swept value; ``marks`` are ``(y, text)`` horizontal references."""
     figure, (ax,) = figure_with_axes(8.0, 4.6)
     ax.plot(x, y, color="C0", marker="." if x.size <= 60 else None)
     for at, text in marks:
         ax.axhline(at, color=LAND, linestyle=":", label=text)
-    ax.set_xlabel(label(xname))
-    ax.set_ylabel(label(yname))
+    ax.set_xlabel(label(xname, states))
+    ax.set_ylabel(label(yname, states))
     ax.grid(True, alpha=0.4)
     if marks:
         ax.legend(fontsize=8)
@@ -209,20 +255,28 @@ def sweep_line(x: np.ndarray, y: np.ndarray, *, xname: str, yname: str, marks=()
 
 
 def sweep_heatmap(
-    x: np.ndarray, y: np.ndarray, z: np.ndarray, *, xname: str, yname: str, zname: str, title: str
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    *,
+    xname: str,
+    yname: str,
+    zname: str,
+    title: str,
+    states=(),
 ) -> Figure:
     """A result over a grid of two swept values (``z`` of shape ``(len(x), len(y))``)."""
     figure = Figure(figsize=(8.0, 5.6), layout="constrained")
     ax = figure.subplots()
     mesh = ax.pcolormesh(x, y, z.T, shading="nearest", cmap="viridis")
-    figure.colorbar(mesh, ax=ax, label=label(zname))
-    ax.set_xlabel(label(xname))
-    ax.set_ylabel(label(yname))
+    figure.colorbar(mesh, ax=ax, label=label(zname, states))
+    ax.set_xlabel(label(xname, states))
+    ax.set_ylabel(label(yname, states))
     ax.set_title(title)
     return figure
 
 
-def histograms(columns: dict[str, np.ndarray], *, title: str, bins: int = 40) -> Figure:
+def histograms(columns: dict[str, np.ndarray], *, title: str, bins: int = 40, states=()) -> Figure:
     """One histogram per result, with its 5th, 50th and 95th percentiles drawn."""
     # Each panel has its own x label: a wider gap between them.
     figure, axes = figure_with_axes(8.0, 1.2 + 3.0 * len(columns), len(columns), sharex=False, gap=0.75)
@@ -234,8 +288,8 @@ def histograms(columns: dict[str, np.ndarray], *, title: str, bins: int = 40) ->
                 at = np.percentile(valid, p)
                 ax.axvline(at, color=MARK, linestyle=style, linewidth=1.0, label=f"p{p} = {at:.6g}")
             ax.legend(fontsize=8)
-        ax.set_xlabel(label(name))
-        ax.set_ylabel("cases")
+        ax.set_xlabel(label(name, states))
+        ax.set_ylabel("number of draws [-]")
         ax.grid(True, alpha=0.4)
     figure.suptitle(title)
     return figure
@@ -250,8 +304,8 @@ def state_panel(run, states, group: Sequence[str], *, marks: Sequence[tuple[floa
     units = {m.unit for m in members}
     if len(units) != 1:  # pragma: no cover - a figure's mistake, not a user's
         raise ValueError(f"one panel, one unit: {group} have {sorted(units)}")
-    series = [Series(run[c], m.label) for c, m in zip(group, members, strict=True)]
-    symbols = ", ".join(m.symbol for m in members)
+    series = [Series(run[c], m.printed) for c, m in zip(group, members, strict=True)]
+    symbols = ", ".join(m.glyph or m.symbol for m in members)
     return Panel(series, f"{symbols} [{units.pop()}]", marks)
 
 
@@ -279,19 +333,40 @@ def flight_figure(model, case, run) -> Figure:
     return panels(run.t, rows, xlabel="time t [s]", title=f"{model.title}, {case.name}: states against time")
 
 
+def _words(name: str, states) -> str:
+    """A column name in words, without its unit: ``final_y_ft`` -> ``final lateral displacement y``."""
+    return label(name, states).rpartition(" [")[0]
+
+
+def _states(case) -> tuple:
+    from flightsim import models
+
+    ode = models.get(case.model).ode
+    return () if ode is None else tuple(ode.states)
+
+
+def _model_title(case) -> str:
+    from flightsim import models
+
+    return models.get(case.model).title
+
+
 def sweep_figure(case, study) -> Figure:
     """A swept result against one swept key, or a heat map over a grid of two."""
     data = study.data
     (result,) = data.shown
     keys = list(data.varied)
+    states = _states(case)
     values = np.asarray(data.columns[result], dtype=float)
+    heading = f"{_model_title(case)}: {_words(result, states)}"
     if len(keys) == 1:
         return sweep_line(
             data.axes[0],
             values,
             xname=keys[0],
             yname=result,
-            title=f"{case.name}: {result} against {keys[0]}",
+            title=f"{heading} against {_words(keys[0], states)}",
+            states=states,
         )
     x, y = data.axes
     return sweep_heatmap(
@@ -301,14 +376,18 @@ def sweep_figure(case, study) -> Figure:
         xname=keys[0],
         yname=keys[1],
         zname=result,
-        title=f"{case.name}: {result} over {keys[0]} and {keys[1]}",
+        title=f"{heading} over {_words(keys[0], states)} and {_words(keys[1], states)}",
+        states=states,
     )
 
 
 def dispersion_figure(case, study, numeric) -> Figure:
     """Histograms of the numeric results of a dispersion."""
     data = study.data
+    states = _states(case)
+    drawn = ", ".join(_words(k, states) for k in data.varied)
     return histograms(
         {r: np.asarray(data.columns[r], dtype=float) for r in numeric},
-        title=f"{case.name}: {study.results['n_cases']:,} draws of {', '.join(data.varied)}",
+        title=f"{_model_title(case)}: {study.results['n_cases']:,} draws of {drawn}",
+        states=states,
     )

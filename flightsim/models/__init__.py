@@ -36,13 +36,15 @@ class State:
 
     ``label`` names the quantity and ends in its symbol (``altitude h``); ``group`` sorts the
     states into the model's families (``longitudinal``, ``lateral``, ``position`` ...), which
-    the figures and tables use to put related states together.
+    the figures and tables use to put related states together. ``glyph`` is the symbol as a
+    figure prints it (``α`` for ``alpha``; empty: the symbol itself).
     """
 
     column: str
     unit: str
     label: str
     group: str = ""
+    glyph: str = ""
 
     @property
     def symbol(self) -> str:
@@ -50,9 +52,16 @@ class State:
         return self.label.split()[-1]
 
     @property
+    def printed(self) -> str:
+        """The label as a figure prints it, with its glyph: ``angle of attack α``."""
+        if not self.glyph:
+            return self.label
+        return self.label.rpartition(" ")[0] + " " + self.glyph
+
+    @property
     def axis_label(self) -> str:
-        """Axis label, for example ``altitude h [ft]``."""
-        return f"{self.label} [{self.unit}]"
+        """Axis label, for example ``altitude h [ft]`` or ``angle of attack α [rad]``."""
+        return f"{self.printed} [{self.unit}]"
 
 
 def columns(states: tuple[State, ...]) -> tuple[str, ...]:

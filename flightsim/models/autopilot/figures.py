@@ -14,7 +14,7 @@ from flightsim.analysis import frequency, lti
 from flightsim.models.autopilot import pid
 from flightsim.models.autopilot.equations import loop_tf
 from flightsim.models.autopilot.text import gains, gap_pct, pct
-from flightsim.plots import MARK, Panel, Series, panels
+from flightsim.plots import MARK, Panel, Series, legend_below, panels
 
 
 def figures(case, study) -> dict:
@@ -208,7 +208,9 @@ def bode(w: np.ndarray, loops: Sequence[Loop], *, title: str) -> Figure:
             [Series(loop.phase_deg, style={"color": loop.color}) for loop in loops], "phase of L(jω) [deg]"
         ),
     ]
-    figure = panels(w, rows, xlabel="frequency ω [rad/s]", title=title, width=9.0)
+    figure = panels(
+        w, rows, xlabel="frequency ω [rad/s]", title=title, width=9.0, legend_rows=2 * len(loops) + 2
+    )
     magnitude_ax, phase_ax = figure.axes
     magnitude_ax.axhline(0.0, color="black", linewidth=0.8)
     phase_ax.axhline(-180.0, color="black", linewidth=0.8)
@@ -219,14 +221,26 @@ def bode(w: np.ndarray, loops: Sequence[Loop], *, title: str) -> Figure:
         if loop.gain_margin_db is not None:
             wpc = loop.phase_crossover_radps
             magnitude_ax.plot([wpc, wpc], [-loop.gain_margin_db, 0.0], color=loop.color, linewidth=3.0)
-            phase_ax.axvline(wpc, color=loop.color, linestyle=":", linewidth=0.9)
+            phase_ax.axvline(
+                wpc,
+                color=loop.color,
+                linestyle=":",
+                linewidth=0.9,
+                label=f"phase crossover ωpc = {wpc:.3g} rad/s",
+            )
         if loop.phase_margin_deg is not None:
             wgc = loop.gain_crossover_radps
             phase = float(np.interp(np.log(wgc), np.log(w), loop.phase_deg))
             phase_ax.plot([wgc, wgc], [phase - loop.phase_margin_deg, phase], color=loop.color, linewidth=3.0)
-            magnitude_ax.axvline(wgc, color=loop.color, linestyle=":", linewidth=0.9)
+            magnitude_ax.axvline(
+                wgc,
+                color=loop.color,
+                linestyle="--",
+                linewidth=0.9,
+                label=f"gain crossover ωgc = {wgc:.3g} rad/s",
+            )
     lowest = min(float(np.min(loop.phase_deg)) for loop in loops)
     phase_ax.set_ylim(max(lowest, -400.0) - 20.0, None)
     phase_ax.yaxis.set_major_locator(MultipleLocator(45))
-    magnitude_ax.legend(fontsize=8, loc="lower left")
+    legend_below(figure, phase_ax, columns=2)
     return figure

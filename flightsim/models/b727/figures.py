@@ -33,13 +33,18 @@ def figures(case, study) -> dict:
 
 
 def _title(case) -> str:
+    """``Boeing 727 from trim, α0 = 0.1 rad``: what the case moved, in symbols, not code names."""
     changed = [
-        f"{s.column} = {getattr(case.initial, s.column):g}"
+        f"{s.glyph or s.symbol}0 = {getattr(case.initial, s.column):g} {s.unit}"
         for s in model.STATES
         if s.column != "h_ft" and getattr(case.initial, s.column) != 0.0
     ]
-    changed += [name for name, schedule in case.inputs.schedules.items() if not schedule.is_zero]
-    return f"Boeing 727 {case.name} ({', '.join(changed) or 'trim'})"
+    changed += [
+        f"{name.removesuffix('_rad')} {schedule.kind}"
+        for name, schedule in case.inputs.schedules.items()
+        if not schedule.is_zero
+    ]
+    return f"Boeing 727 from trim, {', '.join(changed)}" if changed else "Boeing 727 at trim"
 
 
 def _input_curves(inputs, t) -> dict[str, tuple]:
@@ -75,8 +80,8 @@ def path(run, states, vertical: str, *, title: str) -> Figure:
         x=np.array([x[0], x[-1]]),
         style={"linestyle": "none", "marker": "o", "color": MARK},
     )
-    row = Panel([Series(v, "flight path", style={"color": "C0"}), ends], by_column[vertical].label)
-    return panels(x, [row], xlabel=by_column["x_ft"].label, title=title, width=8.5, height=4.6)
+    row = Panel([Series(v, "flight path", style={"color": "C0"}), ends], by_column[vertical].axis_label)
+    return panels(x, [row], xlabel=by_column["x_ft"].axis_label, title=title, width=8.5, height=4.6)
 
 
 def attitude(run, states, *, inputs: dict[str, tuple] | None = None, title: str) -> Figure:

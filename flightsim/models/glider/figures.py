@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from flightsim.models.glider.study import Flight
-from flightsim.plots import LAND, MARK, ROCK, SEA, Panel, Series, figure_with_axes, panels
+from flightsim.plots import LAND, MARK, ROCK, SEA, Panel, Series, figure_with_axes, legend_below, panels
 
 
 def figures(case, study) -> dict:
@@ -116,46 +116,64 @@ def time_histories(t, h, x, *, land_distance_ft, events: Sequence[tuple[float, s
 def flight_path(
     x, h, *, land_distance_ft, h0_ft, points: Sequence[tuple[float, float, str]], title
 ) -> Figure:
-    """Altitude against range over the mountain, the sea and the land, with events marked."""
-    figure, (ax,) = figure_with_axes(9.0, 4.4)
+    """Altitude against range over the mountain, the sea and the land, with events marked.
+
+    The heights are stretched to be seen; the title states by how much (the ratio of the
+    feet per inch along x to those along h).
+    """
+    figure, (ax,) = figure_with_axes(9.0, 4.4, legend_rows=3)
     x_right = max(float(np.max(x)), land_distance_ft) * 1.08
     ground = 0.04 * h0_ft
     ax.fill_between([-0.04 * x_right, 0.0], -ground, h0_ft, color=ROCK, label="mountain", step="pre")
     ax.fill_between([0.0, land_distance_ft], -ground, 0.0, color=SEA, alpha=0.7, label="sea")
     ax.fill_between([land_distance_ft, x_right], -ground, 0.0, color=LAND, alpha=0.8, label="land")
     ax.plot(x, h, color="C0", label="glider")
-    for px, ph, text in points:
-        ax.plot(px, ph, "o", color=MARK, markersize=5)
-        ax.annotate(text, (px, ph), textcoords="offset points", xytext=(-6, 8), ha="right", fontsize=8)
+    for (px, ph, text), marker in zip(points, ("o", "s"), strict=False):
+        ax.plot(px, ph, marker, color=MARK, markersize=6, linestyle="none", label=text)
     ax.set_xlim(-0.04 * x_right, x_right)
-    ax.set_ylim(-ground, 1.12 * max(h0_ft, float(np.max(h))))
+    top = 1.12 * max(h0_ft, float(np.max(h)))
+    ax.set_ylim(-ground, top)
     ax.set_xlabel("range x [ft]")
     ax.set_ylabel("altitude h [ft]")
     ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8, loc="upper right")
-    ax.set_title(title)
+    legend_below(figure, ax, columns=3)
+    box = ax.get_position()
+    stretch = ((1.04 * x_right) / (box.width * figure.get_figwidth())) / (
+        (top + ground) / (box.height * figure.get_figheight())
+    )
+    ax.set_title(f"{title} (heights stretched {stretch:.0f}:1)")
     return figure
 
 
 def cl_figure(cl, x_touchdown, *, steady_range, land_distance_ft, best, analytic_cl, reach, title) -> Figure:
-    """Touchdown range against CL: land distance, simulated and analytic optima, reach interval."""
-    figure, (ax,) = figure_with_axes(8.0, 4.8)
+    """Touchdown range against CL: land distance, simulated and analytic optima, reach interval.
+
+    The legend sits below the axes, off the curves and the reach band; the two optima, a
+    hundredth of CL apart, are drawn in two colours.
+    """
+    figure, (ax,) = figure_with_axes(8.0, 4.8, legend_rows=3)
     if reach[0] is not None:
         ax.axvspan(
             reach[0],
             reach[1],
             color=LAND,
             alpha=0.15,
-            label=f"reaches land: {reach[0]:.4f} <= CL <= {reach[1]:.4f}",
+            label=f"reaches land: {reach[0]:.4f} ≤ CL ≤ {reach[1]:.4f}",
         )
     ax.plot(cl, x_touchdown, color="C0", label="simulated touchdown range")
     ax.plot(cl, steady_range, color="C2", linestyle="--", linewidth=1.0, label="steady glide h0 CL/CD")
     ax.axhline(land_distance_ft, color=LAND, linestyle=":", label=f"land at {land_distance_ft:,.0f} ft")
     best_cl, best_x = best
-    ax.plot(best_cl, best_x, "o", color=MARK, label=f"simulated best CL = {best_cl:.4f} ({best_x:,.1f} ft)")
+    ax.plot(
+        best_cl,
+        best_x,
+        "o",
+        color=MARK,
+        label=f"simulated best CL = {best_cl:.4f} ({best_x:,.1f} ft)",
+    )
     ax.axvline(
         analytic_cl,
-        color="C2",
+        color="C4",
         linestyle="-.",
         linewidth=1.0,
         label=f"analytic best glide CL* = {analytic_cl:.4f}",
@@ -163,6 +181,6 @@ def cl_figure(cl, x_touchdown, *, steady_range, land_distance_ft, best, analytic
     ax.set_xlabel("lift coefficient CL [-]")
     ax.set_ylabel("touchdown range x [ft]")
     ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8, loc="lower center")
+    legend_below(figure, ax, columns=2)
     ax.set_title(title)
     return figure
