@@ -143,6 +143,24 @@ def _problems(figure):
     return problems
 
 
+def test_figures_show_only_what_the_case_moved(shipped_runs):
+    longitudinal = _result(shipped_runs, CONFIGS / "b727_alpha.yaml").figures()
+    assert sorted(longitudinal) == ["angles_rates_vs_time", "displacements_vs_time", "range_vs_altitude"]
+    named = []
+    for ax in longitudinal["angles_rates_vs_time"].axes:
+        named.append(ax.get_ylabel())
+        named += [t.get_text() for t in ax.get_legend().get_texts()] if ax.get_legend() else []
+    assert "angle of attack α [rad]" in named and "pitch angle θ [rad]" in named
+    assert not [n for n in named if "sideslip" in n or "roll rate" in n or "β" in n]
+    lateral = _result(shipped_runs, CONFIGS / "b727_beta.yaml").figures()
+    assert {"range_vs_lateral", "angles_rates_early"} <= set(lateral)
+    early = lateral["angles_rates_early"].axes[0].lines[0].get_xdata()
+    assert early[0] == 0.0 and early[-1] == 20.0
+    track = lateral["range_vs_lateral"].axes[0]
+    assert track.get_aspect() == 1.0
+    assert any("heading at the end ψ = -0.46" in t.get_text() for t in track.get_legend().get_texts())
+
+
 @pytest.mark.parametrize(
     ("value", "text"),
     [(25000.0, "25,000"), (-492443.0, "\N{MINUS SIGN}492,443"), (9999.0, "9999"), (1234567.5, "1,234,567.5")],

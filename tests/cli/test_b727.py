@@ -14,11 +14,10 @@ from tests.conftest import CONFIGS, files_under
 from tests.references import ref
 
 COLUMNS = "t_s,u_ftps,alpha_rad,q_radps,p_radps,r_radps,beta_rad,theta_rad,phi_rad,psi_rad,x_ft,y_ft,h_ft"
-FIGURES = [
+FIGURES = [  # of a longitudinal flight: no ground track, it stays on track (issue 13)
     "angles_rates_vs_time.png",
     "displacements_vs_time.png",
     "range_vs_altitude.png",
-    "range_vs_lateral.png",
 ]
 
 

@@ -13,7 +13,7 @@ def figures(case, study) -> dict:
     """File name to a function drawing it, for one B727 flight."""
     trajectory = study.data
     title = _title(case)
-    return {
+    found = {
         "displacements_vs_time.png": lambda: displacements(
             trajectory, model.STATES, title=f"{title}: displacements against time"
         ),
@@ -30,6 +30,39 @@ def figures(case, study) -> dict:
             title=f"{title}: speed, angles and rates",
         ),
     }
+    return _moved(found, trajectory, case, title)
+
+
+EARLY_WINDOW_S = 20.0
+"""A flight longer than five times this gets its angles and rates over the first 20 s as well:
+the short period, Dutch roll and roll subsidence are over by then."""
+
+
+def _moved(found: dict, trajectory, case, title: str) -> dict:
+    """Only what the case moved: no ground track of a flight that stays on track; an early window
+    of a long flight's angles and rates."""
+    if not np.any(trajectory["y_ft"]):
+        del found["range_vs_lateral.png"]
+    if trajectory.t[-1] > 5 * EARLY_WINDOW_S:
+        early = trajectory.t <= trajectory.t[0] + EARLY_WINDOW_S
+        found["angles_rates_early.png"] = lambda: attitude(
+            _window(trajectory, early),
+            model.STATES,
+            inputs=_input_curves(case.inputs, trajectory.t[early]),
+            title=f"{title}: the first {EARLY_WINDOW_S:g} s",
+        )
+    return found
+
+
+class _window:
+    """The samples ``keep`` of a trajectory, indexed like one (``run.t``, ``run[column]``)."""
+
+    def __init__(self, run, keep):
+        self.t = run.t[keep]
+        self._run, self._keep = run, keep
+
+    def __getitem__(self, column):
+        return self._run[column][self._keep]
 
 
 def _title(case) -> str:
@@ -81,7 +114,22 @@ def path(run, states, vertical: str, *, title: str) -> Figure:
         style={"linestyle": "none", "marker": "o", "color": MARK},
     )
     row = Panel([Series(v, "flight path", style={"color": "C0"}), ends], by_column[vertical].axis_label)
-    return panels(x, [row], xlabel=by_column["x_ft"].axis_label, title=title, width=8.5, height=4.6)
+    figure = panels(x, [row], xlabel=by_column["x_ft"].axis_label, title=title, width=8.5, height=4.6)
+    if vertical == "y_ft":  # a ground track: at equal scales, so a turn is seen as it is
+        ax = figure.axes[0]
+        psi = float(run["psi_rad"][-1])
+        reach = 0.12 * max(float(np.ptp(x)), float(np.ptp(v)), 1.0)
+        ax.plot(
+            [x[-1] - reach * np.cos(psi), x[-1]],
+            [v[-1] - reach * np.sin(psi), v[-1]],
+            color=MARK,
+            linewidth=2.5,
+            alpha=0.6,
+            label=f"heading at the end ψ = {psi:.4f} rad ({np.degrees(psi):.1f}°)",
+        )
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=8, loc="best")
+    return figure
 
 
 def attitude(run, states, *, inputs: dict[str, tuple] | None = None, title: str) -> Figure:
@@ -95,7 +143,8 @@ def attitude(run, states, *, inputs: dict[str, tuple] | None = None, title: str)
         ("theta_rad", "phi_rad", "psi_rad"),
         ("q_radps", "p_radps", "r_radps"),
     ]
-    rows = [state_panel(run, states, g) for g in groups]
+    moved = [[c for c in g if np.any(run[c])] for g in groups]  # a zero curve hides in the legend
+    rows = [state_panel(run, states, g) for g in moved if g]
     if inputs:
         units = sorted({"throttle unit" if name == "throttle" else "rad" for name in inputs})
         series = [Series(v, name, x=t) for name, (t, v) in inputs.items()]
