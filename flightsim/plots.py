@@ -158,9 +158,10 @@ def legend_below(figure: Figure, ax, columns: int = 1) -> None:
     where it covers no data (room made by :func:`figure_with_axes`'s ``legend_rows``)."""
     handles, labels = [], []
     for each in figure.axes:
-        found = each.get_legend_handles_labels()
-        handles += found[0]
-        labels += found[1]
+        for handle, text in zip(*each.get_legend_handles_labels(), strict=True):
+            if text not in labels:  # a curve drawn on two panels is named once
+                handles.append(handle)
+                labels.append(text)
     ax.legend(
         handles,
         labels,
@@ -182,14 +183,21 @@ def panels(
     width: float = 8.0,
     height: float | None = None,
     legend_rows: int = 0,
+    sharex: bool = True,
 ) -> Figure:
-    """A figure of ``len(rows)`` stacked panels sharing ``x``.
+    """A figure of ``len(rows)`` stacked panels sharing ``x`` (and its axis, unless ``sharex``
+    is False: then each panel has its own x limits and x label).
 
     Each panel has its legend inside, or, with ``legend_rows``, room for one legend below
     (:func:`legend_below`).
     """
     figure, axes = figure_with_axes(
-        width, height or 1.2 + 2.5 * len(rows), len(rows), legend_rows=legend_rows
+        width,
+        height or 1.2 + 2.5 * len(rows),
+        len(rows),
+        legend_rows=legend_rows,
+        sharex=sharex,
+        gap=None if sharex else MARGINS_IN["gap"] + 0.45,
     )
     for ax, row in zip(axes, rows, strict=True):
         for s in row.series:
@@ -201,7 +209,8 @@ def panels(
         ax.grid(True, alpha=0.4)
         if (any(s.label for s in row.series) or row.marks) and not legend_rows:
             ax.legend(fontsize=8, loc="best")
-    axes[-1].set_xlabel(xlabel)
+    for ax in axes if not sharex else axes[-1:]:
+        ax.set_xlabel(xlabel)
     figure.suptitle(title)
     return figure
 

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.path import Path as MplPath
+from matplotlib.transforms import Bbox
 
 import flightsim
 from flightsim import plots
@@ -73,27 +74,16 @@ def _overlap(a, b, slack=1.0):
 
 
 def _covers_line(box, line):
-    """Whether ``box`` (display coordinates, shrunk by a pixel) crosses ``line``'s drawn path."""
+    """Whether ``box`` (display coordinates, shrunk by a pixel) crosses ``line``'s drawn path
+    where it is drawn: inside its axes (a curve leaving the axes is clipped there)."""
     xy = line.get_transform().transform(np.asarray(line.get_xydata(), dtype=float))
     xy = xy[np.all(np.isfinite(xy), axis=1)]
-    inner = box.expanded(1.0, 1.0).padded(-1.0)
-    if not xy.size:
+    inner = Bbox.intersection(box.padded(-1.0), line.axes.bbox)
+    if inner is None or not xy.size:
         return False
     if line.get_linestyle() in ("None", "none", " ", ""):
-        return bool(
-            np.any(
-                inner.contains_points(xy)
-                if hasattr(inner, "contains_points")
-                else [inner.contains(px, py) for px, py in xy]
-            )
-        )
+        return inner.count_contains(xy) > 0
     return MplPath(xy).intersects_bbox(inner, filled=False)
-
-
-def _all_figures(shipped_runs):
-    for path in SHIPPED:
-        for name, figure in _result(shipped_runs, path).figures().items():
-            yield f"{path.stem}/{name}", figure
 
 
 CASES = [p.stem for p in SHIPPED]

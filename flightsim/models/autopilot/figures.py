@@ -31,7 +31,7 @@ def step_figure(tune, t: np.ndarray, columns: dict) -> Figure:
     responses = [
         Response(
             columns["theta_model"],
-            f"reference model (wn = {spec.wn_radps:.3g} rad/s, zeta = {spec.zeta:.3f})",
+            f"reference model (ωn = {spec.wn_radps:.3g} rad/s, ζ = {spec.zeta:.3f})",
             style={"color": "C2", "linestyle": "--", "linewidth": 1.6},
             settling=_settling_mark(tune.reference_metrics, t, columns["theta_model"]),
         ),
@@ -46,7 +46,7 @@ def step_figure(tune, t: np.ndarray, columns: dict) -> Figure:
         final_value=1.0,
         overshoot_limit_pct=spec.max_overshoot_pct,
         band=lti.SETTLING_BAND,
-        title="Pitch autopilot: response to a unit step in θc (dots: 2 % settling times)",
+        title="Pitch autopilot: response to a unit step in θc (dots: the 2 % settling times)",
     )
 
 
@@ -135,32 +135,61 @@ def step_responses(
     band: float,
     title: str,
 ) -> Figure:
-    """Step responses against the command, with the overshoot limit and the settling band."""
+    """Step responses against the command, with the overshoot limit and the settling band.
+
+    Two panels: the early window where the responses rise and overshoot (twice the reference
+    model's settling time), with the 10 % and 90 % levels the rise time runs between; and
+    below it, the whole run close to the final value, so the 2 % band, the settling times
+    and the overshoot limit (5.18 % against 5 %) can be read. The legend sits under both.
+    """
     series = [Series(command, "command θc (unit step)", style={"color": "black", "linewidth": 0.8})]
     series += [Series(r.y, r.label, style=r.style) for r in responses]
-    figure = panels(t, [Panel(series, "pitch angle θ [rad]")], xlabel="time t [s]", title=title, width=9.0)
-    ax = figure.axes[0]
-    limit = final_value * (1.0 + overshoot_limit_pct / 100.0)
-    ax.axhline(
-        limit, color=MARK, linestyle="--", linewidth=1.0, label=f"overshoot limit {overshoot_limit_pct:g} %"
+    rows = [Panel(series, "pitch angle θ [rad]"), Panel(series, "θ near its final value [rad]")]
+    figure = panels(
+        t,
+        rows,
+        xlabel="time t [s]",
+        title=title,
+        width=9.0,
+        height=7.4,
+        legend_rows=len(responses) + 4,
+        sharex=False,
     )
-    ax.axhspan(
-        final_value * (1 - band),
-        final_value * (1 + band),
-        color="C2",
-        alpha=0.15,
-        label=f"settling band ±{100 * band:g} % of the final value",
+    whole, near = figure.axes
+    limit = final_value * (1.0 + overshoot_limit_pct / 100.0)
+    for ax, labelled in ((whole, False), (near, True)):
+        ax.axhline(
+            limit,
+            color=MARK,
+            linestyle="--",
+            linewidth=1.0,
+            label=f"overshoot limit {overshoot_limit_pct:g} % (θ = {limit:g} rad)" if labelled else None,
+        )
+        ax.axhspan(
+            final_value * (1 - band),
+            final_value * (1 + band),
+            color="C2",
+            alpha=0.25,
+            label=f"settling band ±{100 * band:g} % of the final value" if labelled else None,
+        )
+    for level in (lti.RISE_LOW, lti.RISE_HIGH):
+        whole.axhline(level * final_value, color="0.45", linestyle=":", linewidth=0.9)
+    whole.lines[-1].set_label(
+        f"{100 * lti.RISE_LOW:g} % and {100 * lti.RISE_HIGH:g} % of the final value (rise time between)"
     )
     for r in responses:
         if r.settling is not None:
-            ax.plot(*r.settling, "o", color=r.style.get("color", "C0"), markersize=5)
+            near.plot(*r.settling, "o", color=r.style.get("color", "C0"), markersize=5)
     stable = [r.y for r in responses if not r.unstable] + [command]
     high = max(float(np.nanmax(y)) for y in stable)
     low = min(float(np.nanmin(y)) for y in stable)
     span = max(high, limit) - min(low, 0.0)
-    ax.set_ylim(min(low, 0.0) - 0.05 * span, max(high, limit) + 0.08 * span)
-    ax.set_xlim(t[0], t[-1])
-    ax.legend(fontsize=8, loc="lower right")
+    whole.set_ylim(min(low, 0.0) - 0.05 * span, max(high, limit) + 0.08 * span)
+    near.set_ylim(final_value * (1 - 3 * band), max(limit, final_value * (1 + 2 * band)) + final_value * band)
+    reference = responses[0].settling
+    whole.set_xlim(t[0], min(t[-1], 2.0 * reference[0]) if reference else t[-1])
+    near.set_xlim(t[0], t[-1])
+    legend_below(figure, near, columns=1)
     return figure
 
 
