@@ -129,14 +129,16 @@ def figure_with_axes(
     sharex: bool = True,
     gap: float | None = None,
     legend_rows: int = 0,
+    right: float | None = None,
 ) -> tuple[Figure, list]:
     """A figure of ``rows`` stacked axes with fixed margins in inches.
 
     Fixed margins rather than matplotlib's constrained layout, which costs some 60 ms a figure:
     every figure here is a column of panels with its legend inside the axes, or below them in
-    ``legend_rows`` rows (see :func:`legend_below`), the figure that much taller.
+    ``legend_rows`` rows (see :func:`legend_below`), the figure that much taller, or to their
+    right in a ``right`` margin of that many inches.
     """
-    m = {**MARGINS_IN, **({} if gap is None else {"gap": gap})}
+    m = {**MARGINS_IN, **({} if gap is None else {"gap": gap}), **({} if right is None else {"right": right})}
     below = LEGEND_ROW_IN * legend_rows + (0.2 if legend_rows else 0.0)
     m["bottom"] += below
     height += below
@@ -273,30 +275,54 @@ def sweep_heatmap(
     zname: str,
     title: str,
     states=(),
+    limit: tuple[float, str] | None = None,
+    nominal: tuple[float, float] | None = None,
 ) -> Figure:
-    """A result over a grid of two swept values (``z`` of shape ``(len(x), len(y))``)."""
-    figure = Figure(figsize=(8.0, 5.6), layout="constrained")
+    """A result over a grid of two swept values (``z`` of shape ``(len(x), len(y))``).
+
+    ``limit`` ``(value, text)`` is drawn as the contour where the result equals it (the
+    question the grid answers: where does the land come within reach?), ``nominal`` as a
+    marker at the case's own values.
+    """
+    figure = Figure(figsize=(8.0, 6.2), layout="constrained")
     ax = figure.subplots()
     mesh = ax.pcolormesh(x, y, z.T, shading="nearest", cmap="viridis")
     figure.colorbar(mesh, ax=ax, label=label(zname, states))
+    if limit is not None and np.nanmin(z) < limit[0] < np.nanmax(z):
+        ax.contour(x, y, z.T, levels=[limit[0]], colors="black", linewidths=1.8)
+        ax.plot([], [], color="black", linewidth=1.8, label=limit[1])  # the contour's legend entry
+    if nominal is not None:
+        ax.plot(*nominal, "X", color=MARK, markersize=9, linestyle="none", label="the case's own values")
     ax.set_xlabel(label(xname, states))
     ax.set_ylabel(label(yname, states))
-    ax.set_title(title)
+    if ax.get_legend_handles_labels()[1]:
+        ax.legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2, frameon=False)
+        ax.set_title(title, pad=26)
+    else:
+        ax.set_title(title)
     return figure
 
 
-def histograms(columns: dict[str, np.ndarray], *, title: str, bins: int = 40, states=()) -> Figure:
-    """One histogram per result, with its 5th, 50th and 95th percentiles drawn."""
+def histograms(
+    columns: dict[str, np.ndarray], *, title: str, bins: int = 40, states=(), limits=None
+) -> Figure:
+    """One histogram per result, with its 5th, 50th and 95th percentiles drawn, and the value
+    it is judged against where ``limits`` (result name to ``(value, text)``) gives one."""
     # Each panel has its own x label: a wider gap between them.
-    figure, axes = figure_with_axes(8.0, 1.2 + 3.0 * len(columns), len(columns), sharex=False, gap=0.75)
+    figure, axes = figure_with_axes(
+        8.0, 1.2 + 3.0 * len(columns), len(columns), sharex=False, gap=0.75, right=1.9
+    )
     for ax, (name, values) in zip(axes, columns.items(), strict=True):
         valid = values[~np.isnan(values)]
         ax.hist(valid, bins=bins, color="C0", alpha=0.8)
         if valid.size:
             for p, style in ((5, ":"), (50, "--"), (95, ":")):
                 at = np.percentile(valid, p)
-                ax.axvline(at, color=MARK, linestyle=style, linewidth=1.0, label=f"p{p} = {at:.6g}")
-            ax.legend(fontsize=8)
+                ax.axvline(at, color=MARK, linestyle=style, linewidth=1.0, label=f"p{p} = {at:,.6g}")
+            if name in (limits or {}):
+                value, text = limits[name]
+                ax.axvline(value, color=LAND, linewidth=2.0, label=text)
+            ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
         ax.set_xlabel(label(name, states))
         ax.set_ylabel("number of draws [-]")
         ax.grid(True, alpha=0.4)
@@ -357,7 +383,8 @@ def _states(case) -> tuple:
 def _model_title(case) -> str:
     from flightsim import models
 
-    return models.get(case.model).title
+    title = models.get(case.model).title
+    return title[:1].upper() + title[1:]
 
 
 def sweep_figure(case, study) -> Figure:
@@ -376,6 +403,7 @@ def sweep_figure(case, study) -> Figure:
             yname=result,
             title=f"{heading} against {_words(keys[0], states)}",
             states=states,
+            marks=[_limits(case)[result]] if result in _limits(case) else (),
         )
     x, y = data.axes
     return sweep_heatmap(
@@ -387,6 +415,8 @@ def sweep_figure(case, study) -> Figure:
         zname=result,
         title=f"{heading} over {_words(keys[0], states)} and {_words(keys[1], states)}",
         states=states,
+        limit=_limits(case).get(result),
+        nominal=tuple(_nominal(case, k) for k in keys),
     )
 
 
@@ -395,8 +425,32 @@ def dispersion_figure(case, study, numeric) -> Figure:
     data = study.data
     states = _states(case)
     drawn = ", ".join(_words(k, states) for k in data.varied)
+    n = study.results["n_cases"]
+    shares = [
+        f"P({_words(r, states)}) = {np.mean(data.columns[r]):.3f} ({int(np.sum(data.columns[r])):,} of {n:,})"
+        for r in data.shown
+        if data.columns[r].dtype == bool
+    ]
     return histograms(
         {r: np.asarray(data.columns[r], dtype=float) for r in numeric},
-        title=f"{_model_title(case)}: {study.results['n_cases']:,} draws of {drawn}",
+        title="\n".join([f"{_model_title(case)}: {n:,} draws of {drawn}", *shares]),
         states=states,
+        limits=_limits(case),
     )
+
+
+def _limits(case) -> dict:
+    from flightsim import models
+
+    ode = models.get(case.model).ode
+    return {} if ode is None or ode.limits is None else ode.limits(case)
+
+
+def _nominal(case, key: str) -> float:
+    """The case's own value of a swept key (``h_ft``, ``cl`` or ``section.field``)."""
+    section, _, name = key.rpartition(".")
+    for part in (section,) if section else ("initial", "parameters", "inputs", "simulation"):
+        record = getattr(case, part, None)
+        if record is not None and hasattr(record, name):
+            return float(getattr(record, name))
+    return float("nan")

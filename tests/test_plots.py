@@ -227,3 +227,22 @@ def test_api_save_takes_format_dpi_and_title(tmp_path):
     with pytest.raises(ValueError, match="png, svg, pdf"):
         flightsim.glider().save(tmp_path / "x", format="gif")
     assert not (tmp_path / "x").exists()
+
+
+def test_the_rules_catch_what_they_forbid():
+    """The checker itself: a figure breaking each rule is reported, one rule at a time."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(4.0, 3.0))
+    ax = figure.subplots()
+    ax.plot([0.0, 1.0], [25_000.0, 1_000_000.0], label="a line under its legend")
+    ax.legend(loc="center")
+    ax.set_xlabel("theta_rad")
+    ax.text(0.5, 0.5, "text on the legend", transform=ax.transAxes)
+    problems = "\n".join(_problems(figure))
+    assert "text 'text on the legend' overlaps legend ['a line under its legend']" in problems
+    assert "legend covers the line 'a line under its legend'" in problems
+    assert "axis label 'theta_rad' is not 'name [unit]'" in problems
+    assert "axis label '' is not 'name [unit]'" in problems
+    assert "has no thousands separator" in problems or "offset text" in problems
+    assert not _problems(plots.tidy(flightsim.glider().figures()["trajectory"]))

@@ -104,6 +104,10 @@ class Ode:
         The per-case result a sweep plots unless the case names one.
     dispersion_results : tuple of str
         The per-case results a dispersion summarises unless the case names them.
+    limits : callable, optional
+        ``limits(case) -> {result: (value, text)}``: the value a per-case result is judged
+        against (a distance to reach), drawn on the figures of sweeps (a line, or the contour
+        of a heat map) and dispersions.
     """
 
     states: tuple[State, ...]
@@ -115,6 +119,7 @@ class Ode:
     timeseries: Callable | None = None
     sweep_result: str | None = None
     dispersion_results: tuple[str, ...] = ()
+    limits: Callable | None = None
 
     @property
     def columns(self) -> tuple[str, ...]:

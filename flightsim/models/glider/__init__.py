@@ -30,5 +30,6 @@ MODEL = Model(
         timeseries=study.timeseries,
         sweep_result="x_touchdown_ft",
         dispersion_results=("reaches_land", "x_touchdown_ft", "t_touchdown_s"),
+        limits=figures.limits,
     ),
 )

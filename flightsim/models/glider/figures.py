@@ -23,6 +23,12 @@ def figures(case, study) -> dict:
     }
 
 
+def limits(case) -> dict:
+    """The touchdown range is judged against the land distance (sweeps and dispersions draw it)."""
+    land = case.parameters.land_distance_ft
+    return {"x_touchdown_ft": (land, f"land at {land:,.0f} ft")}
+
+
 def _cl_sweep_figure(case, study):
     p, initial = case.parameters, case.initial
     sweep, cd, best = study.data.sweep, study.data.cd, study.data.best
