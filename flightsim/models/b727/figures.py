@@ -98,8 +98,8 @@ def _input_curves(inputs, t) -> dict[str, tuple]:
 
 
 def displacements(run, states, *, title: str) -> Figure:
-    """Range, lateral displacement and altitude against time, as the source's figure."""
-    rows = [state_panel(run, states, [c]) for c in ("x_ft", "y_ft", "h_ft")]
+    """Range, lateral displacement (when the flight leaves its track) and altitude against time."""
+    rows = [state_panel(run, states, [c]) for c in ("x_ft", "y_ft", "h_ft") if c != "y_ft" or np.any(run[c])]
     return panels(run.t, rows, xlabel="time t [s]", title=title)
 
 
@@ -147,6 +147,7 @@ def attitude(run, states, *, inputs: dict[str, tuple] | None = None, title: str)
     rows = [state_panel(run, states, g) for g in moved if g]
     if inputs:
         units = sorted({"throttle unit" if name == "throttle" else "rad" for name in inputs})
-        series = [Series(v, name, x=t) for name, (t, v) in inputs.items()]
+        words = {"elevator_rad": "elevator δe", "aileron_rad": "aileron δa", "rudder_rad": "rudder δr"}
+        series = [Series(v, words.get(name, name), x=t) for name, (t, v) in inputs.items()]
         rows.append(Panel(series, f"control inputs [{', '.join(units)}]"))
     return panels(run.t, rows, xlabel="time t [s]", title=title)
