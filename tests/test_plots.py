@@ -53,7 +53,7 @@ def _tick_labels(axis):
 def _boxes(figure, renderer):
     """``(what, bbox)`` of every text of the figure; a legend counts as one box."""
     found = [(f"figure text {t.get_text()!r}", t.get_window_extent(renderer)) for t in figure.texts]
-    for ax in figure.axes:
+    for ax in _every_axes(figure):
         for t in (ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label, *ax.texts):
             if t.get_visible() and t.get_text():
                 found.append((f"text {t.get_text()!r}", t.get_window_extent(renderer)))
@@ -67,6 +67,11 @@ def _boxes(figure, renderer):
                 (f"legend {[t.get_text() for t in legend.get_texts()]}", legend.get_window_extent(renderer))
             )
     return found
+
+
+def _every_axes(figure):
+    """The figure's axes and their children (a secondary axis, an inset)."""
+    return [*figure.axes, *(child for ax in figure.axes for child in ax.child_axes)]
 
 
 def _overlap(a, b, slack=1.0):
@@ -110,7 +115,7 @@ def _problems(figure):
         for other, other_box in boxes[i + 1 :]:
             if _overlap(box, other_box):
                 problems.append(f"{what} overlaps {other}")
-    for ax in figure.axes:
+    for ax in _every_axes(figure):
         covering = [t for t in ax.texts if t.get_visible() and t.get_text()]
         labelled = [(f"annotation {t.get_text()!r}", t.get_window_extent(renderer)) for t in covering]
         if ax.get_legend() is not None:

@@ -33,6 +33,9 @@ def figures(case, study) -> dict:
     return _moved(found, trajectory, case, title)
 
 
+FT_PER_NMI = 1852.0 / 0.3048
+"""Feet in a nautical mile (1852 m exactly)."""
+
 EARLY_WINDOW_S = 20.0
 """A flight longer than five times this gets its angles and rates over the first 20 s as well:
 the short period, Dutch roll and roll subsidence are over by then."""
@@ -129,6 +132,12 @@ def path(run, states, vertical: str, *, title: str) -> Figure:
         )
         ax.set_aspect("equal", adjustable="datalim")
         ax.legend(fontsize=8, loc="best")
+        if max(np.ptp(x), np.ptp(v)) > 10 * FT_PER_NMI:  # hundreds of thousands of feet: nautical miles too
+            width, height = figure.get_figwidth(), figure.get_figheight()
+            figure.subplots_adjust(right=1 - 1.0 / width, top=1 - 1.05 / height)
+            to_nmi = (lambda f: f / FT_PER_NMI, lambda n: n * FT_PER_NMI)
+            ax.secondary_yaxis("right", functions=to_nmi).set_ylabel(f"{by_column[vertical].printed} [nmi]")
+            ax.secondary_xaxis("top", functions=to_nmi).set_xlabel(f"{by_column['x_ft'].printed} [nmi]")
     return figure
 
 
