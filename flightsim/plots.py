@@ -374,10 +374,20 @@ def _words(name: str, states) -> str:
 
 
 def _states(case) -> tuple:
+    """The model's states, then its parameters as states would be named (``cl`` as ``lift
+    coefficient CL [-]``, from the field's unit and description): what a swept key is labelled by."""
+    import dataclasses
+
     from flightsim import models
 
     ode = models.get(case.model).ode
-    return () if ode is None else tuple(ode.states)
+    named = [] if ode is None else list(ode.states)
+    parameters = getattr(case, "parameters", None)
+    for f in dataclasses.fields(parameters) if dataclasses.is_dataclass(parameters) else ():
+        doc = re.split(r"\s*[(;,]", f.metadata.get("doc", ""))[0].strip()
+        if doc:
+            named.append(models.State(f.name, f.metadata.get("unit") or "-", doc))
+    return tuple(named)
 
 
 def _model_title(case) -> str:
