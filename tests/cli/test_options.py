@@ -20,6 +20,9 @@ from tests.conftest import files_under
         (("run",), "Missing argument"),
         (("run", "nowhere"), "nowhere: no such file or folder"),
         (("run", "--jobs", "0", "x.yaml"), "--jobs"),
+        (("glider", "--format", "gif"), "'gif' is not one of 'png', 'svg', 'pdf'"),
+        (("tune-pid", "--dpi", "5"), "5 is not in the range 20<=x<=1200"),
+        (("run", "--format", "jpg", "x.yaml"), "--format"),
     ],
 )
 def test_usage_errors_exit_2(cli, args, message):
