@@ -165,7 +165,7 @@ def select(loaded: Sequence[Loaded], pattern: str | None) -> list[Loaded]:
     ]
 
 
-def run_one(path: Path, case: Case, out_root: Path, plots: bool, progress=None) -> CaseResult:
+def run_one(path: Path, case: Case, out_root: Path, plots: bool, progress=None, rendering=None) -> CaseResult:
     """Run one case of a batch; turn its failures into a result instead of an exception."""
     from flightsim import text
     from flightsim.studies import execute
@@ -174,7 +174,7 @@ def run_one(path: Path, case: Case, out_root: Path, plots: bool, progress=None) 
     result = CaseResult(case.name, str(path), case.model, str(out_dir), "passed")
     started = time.perf_counter()
     try:
-        report = execute(case, out_dir, plots=plots, progress=progress)
+        report = execute(case, out_dir, plots=plots, progress=progress, rendering=rendering)
     except CaseError as err:
         result.status = "invalid"
         result.error = result.line = str(err.located(file=str(path)))
@@ -207,12 +207,14 @@ def run_all(
     jobs: int = 1,
     plots: bool = True,
     progress: Progress | None = None,
+    rendering=None,
 ) -> Iterator[CaseResult]:
     """Run the cases, yielding each result in input order as soon as it and those before it are done.
 
     ``progress(label, fraction)`` hears how much of the whole batch is done, the label naming
     the case that runs. Closing the iterator early (``--fail-fast``) cancels the cases not
-    started.
+    started. ``rendering`` (a :class:`flightsim.plots.Rendering`) says the figures' format, dpi
+    and title.
     """
     args = [(item.path, item.case, out_root, plots) for item in loaded]
     n = len(args)
@@ -220,11 +222,11 @@ def run_all(
         for i, a in enumerate(args):
             label = f"{a[1].name} (case {i + 1} of {n})"
             tick = None if progress is None else _share(progress, label, i, n)
-            yield run_one(*a, progress=tick)
+            yield run_one(*a, progress=tick, rendering=rendering)
         return
     executor = ProcessPoolExecutor(max_workers=min(jobs, n), mp_context=pool.context())
     try:
-        futures = [executor.submit(run_one, *a) for a in args]
+        futures = [executor.submit(run_one, *a, rendering=rendering) for a in args]
         for i, future in enumerate(futures):
             if progress is not None:
                 progress(f"{i} of {n} cases done", i / n)

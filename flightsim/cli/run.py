@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from flightsim.cli._options import plots_option
+from flightsim.cli._options import figure_options, plots_option
 from flightsim.cli._run import EXIT_BAD_INPUT, fail, reports_errors
 
 
@@ -49,8 +49,9 @@ from flightsim.cli._run import EXIT_BAD_INPUT, fail, reports_errors
 @click.option("-q", "--quiet", count=True, help="Print only the cases that did not pass, and the tally.")
 @click.option("-v", "--verbose", count=True, help="Also print every check of every case.")
 @plots_option
+@figure_options
 @reports_errors
-def command(cases, out, jobs, pattern, fail_fast, junit, quiet, verbose, no_plots):
+def command(cases, out, jobs, pattern, fail_fast, junit, quiet, verbose, no_plots, rendering):
     """Run case files (a folder: every *.yaml and *.yml in it), one line per case; exit 1 if a check fails.
 
     Every file is validated first: if one is bad, nothing runs (exit 2).
@@ -75,15 +76,15 @@ def command(cases, out, jobs, pattern, fail_fast, junit, quiet, verbose, no_plot
             names = ", ".join(item.name for item in loaded)
             fail(f"no case name matches -k {pattern!r} (the cases are {names}).", EXIT_BAD_INPUT)
         with progress.to_stderr():
-            results = _run(suite, chosen, out, jobs, not no_plots, fail_fast, verbosity)
+            results = _run(suite, chosen, out, jobs, not no_plots, fail_fast, verbosity, rendering)
     raise SystemExit(_finish(suite, results, skipped_files, out, junit))
 
 
-def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity) -> list:
+def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity, rendering) -> list:
     from flightsim import progress
 
     results = []
-    batch = suite.run_all(chosen, out, jobs=jobs, plots=plots, progress=progress.report)
+    batch = suite.run_all(chosen, out, jobs=jobs, plots=plots, progress=progress.report, rendering=rendering)
     for result in batch:
         progress.clear()
         _print(result, verbosity)

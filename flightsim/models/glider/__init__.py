@@ -41,5 +41,6 @@ MODEL = Model(
         dispersion_results=("reaches_land", "x_touchdown_ft", "t_touchdown_s"),
         result_paths=study.result_paths,
         batch_result_kinds=study.BATCH_RESULT_KINDS,
+        limits=study.limits,
     ),
 )

@@ -318,3 +318,9 @@ def result_paths(case) -> tuple[str, ...]:
 def own_result_paths(case) -> tuple[str, ...] | None:
     """The paths of the CL study's results; None for the cases the flight study answers."""
     return CL_STUDY_RESULTS if case.is_cl_sweep else None
+
+
+def limits(case) -> dict:
+    """The touchdown range is judged against the land distance (sweeps and dispersions draw it)."""
+    land = case.parameters.land_distance_ft
+    return {"x_touchdown_ft": (land, f"land at {land:,.0f} ft")}
