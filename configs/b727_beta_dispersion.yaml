@@ -18,7 +18,7 @@ simulation:
 expect:
   n_cases: 500
   # Seeded draws repeat exactly; the tolerances allow for integration noise only.
-  percentiles.final_y_ft.p50: {value: -53804.1, tol: 1.0}
-  percentiles.final_psi_rad.p50: {value: -0.383204, tol: 1.0e-5}
+  percentiles.final_y_ft.p50: {value: -52147.9, tol: 1.0}
+  percentiles.final_psi_rad.p50: {value: -0.373186, tol: 1.0e-5}
   percentiles.final_psi_rad.p95: {max: 0}
-  percentiles.final_h_ft.p50: {value: 27009.74, tol: 0.05}
+  percentiles.final_h_ft.p50: {value: 27009.20, tol: 0.05}

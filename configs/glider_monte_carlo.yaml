@@ -13,5 +13,5 @@ dispersion:
 expect:
   n_cases: 2000
   probability_reaches_land.value: {min: 0.999}
-  percentiles.x_touchdown_ft.p50: {value: 24717, tol: 20}
+  percentiles.x_touchdown_ft.p50: {value: 24697, tol: 20}
   percentiles.x_touchdown_ft.p5: {min: 23000}

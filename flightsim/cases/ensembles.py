@@ -18,7 +18,11 @@ from typing import ClassVar, Literal
 from flightsim.schema import Invalid, Record, build, convert, describe, param, suggest, to_plain
 
 MAX_SWEEP_CASES = 100_000
-"""Cases a sweep or dispersion may run."""
+"""Cases a sweep may run."""
+MAX_DRAWS = 1_000_000
+"""Draws a dispersion may run."""
+DRAW_BLOCK = 4096
+"""Draws per block: block ``b`` holds draws ``b * DRAW_BLOCK`` to ``(b + 1) * DRAW_BLOCK - 1``."""
 
 
 @dataclass(frozen=True)
@@ -158,8 +162,8 @@ class Dispersion:
         if "n" not in value:
             raise Invalid((*path, "n"), "is missing: how many draws?")
         n = convert(int, value["n"], (*path, "n"))
-        if not 1 <= n <= MAX_SWEEP_CASES:
-            raise Invalid((*path, "n"), f"must be between 1 and {MAX_SWEEP_CASES:,}, got {n}")
+        if not 1 <= n <= MAX_DRAWS:
+            raise Invalid((*path, "n"), f"must be between 1 and {MAX_DRAWS:,}, got {n}")
         seed = convert(int, value.get("seed", 0), (*path, "seed"))
         if seed < 0:
             raise Invalid((*path, "seed"), f"must be >= 0, got {seed}")
@@ -180,12 +184,28 @@ class Dispersion:
     def keys(self) -> tuple[str, ...]:
         return tuple(key for key, _ in self.axes)
 
-    def draws(self) -> dict[str, object]:
-        """The draws of every key, in the order of the keys (reproducible for a given seed)."""
+    def draws(self, start: int = 0, stop: int | None = None) -> dict[str, object]:
+        """Draws ``start`` to ``stop - 1`` (all by default) of every key, in the order of the keys.
+
+        The draws come in blocks of :data:`DRAW_BLOCK`; block ``b`` has a generator of its own,
+        seeded by ``SeedSequence(seed, spawn_key=(b,))`` (the ``b``-th child of
+        ``SeedSequence(seed).spawn``), which draws the block's values of each key in turn. Draw
+        ``i`` therefore depends on the seed and ``i`` alone: not on ``n``, nor on how the draws
+        are cut into chunks or shared among workers, and any range of them can be drawn where
+        it is run.
+        """
         import numpy as np
 
-        rng = np.random.default_rng(self.seed)
-        return {key: dist.draw(rng, self.n) for key, dist in self.axes}
+        stop = self.n if stop is None else min(stop, self.n)
+        first, last = start // DRAW_BLOCK, -(-stop // DRAW_BLOCK)
+        parts: dict[str, list] = {key: [] for key in self.keys}
+        for b in range(first, last):
+            rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(b,)))
+            lo, hi = max(start - b * DRAW_BLOCK, 0), min(stop - b * DRAW_BLOCK, DRAW_BLOCK)
+            for key, dist in self.axes:
+                parts[key].append(dist.draw(rng, DRAW_BLOCK)[lo:hi])
+        empty = np.empty(0)
+        return {key: np.concatenate(p) if p else empty for key, p in parts.items()}
 
     def to_plain(self) -> object:
         plain = {"n": self.n, "seed": self.seed, **{k: to_plain(d) for k, d in self.axes}}

@@ -22,12 +22,18 @@ from flightsim.integrate.params import take
 from flightsim.integrate.results import BatchTrajectory, Event, EventHits, Settings
 from flightsim.integrate.rk45 import Batch, Outcomes
 from flightsim.integrate.single import Rhs, simulate
+from flightsim.integrate.threads import one_blas_thread
 
 Progress = Callable[[float], None]
 """Told the share of a batch done, a number from 0 to 1 (for a progress bar)."""
 
 PROGRESS_EVERY = 25
 """Steps of the batch between two progress calls."""
+
+CHUNK_CASES = 4096
+"""Cases the batch RK45 advances together in one process: a larger batch runs as consecutive
+chunks of this many, whose working arrays stay in the processor's cache (the cost per case
+grows once they do not) and bound the memory the stepper needs, whatever the batch's size."""
 
 
 def simulate_batch(
@@ -89,7 +95,7 @@ def simulate_batch(
         parts = pool.run_chunks(job, y0, params, ends, stops, workers, progress)
         return merged(parts, names, settings, time.perf_counter() - started)
     if settings.method == "RK45":
-        out = _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
+        out = _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress)
     else:
         out = _one_by_one(rhs, y0, params, settings, names, events, t0, stops)
     return BatchTrajectory(
@@ -130,6 +136,41 @@ def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outco
         if progress is not None and steps % PROGRESS_EVERY == 0:
             progress(batch.fraction_done())
     return batch
+
+
+def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outcomes:
+    """:func:`_rk45` on consecutive chunks of :data:`CHUNK_CASES` cases, gathered into one Outcomes.
+
+    BLAS runs on one thread meanwhile (:func:`~flightsim.integrate.threads.one_blas_thread`).
+    """
+    n_states, n = y0.shape
+    if n <= CHUNK_CASES:
+        with one_blas_thread():
+            return _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
+    out = Outcomes(n_states, n, events)
+    for start in range(0, n, CHUNK_CASES):
+        cases = np.arange(start, min(start + CHUNK_CASES, n))
+        told = None
+        if progress is not None:
+            told = lambda fraction, a=start, size=cases.size: progress((a + fraction * size) / n)  # noqa: E731
+        with one_blas_thread():
+            part = _rk45(
+                rhs,
+                y0[:, cases],
+                take(params, cases, n),
+                settings,
+                events,
+                t0,
+                stops[cases],
+                ends[cases],
+                told,
+            )
+        out.status[cases], out.t_end[cases], out.final[:, cases] = part.status, part.t_end, part.final
+        out.nfev[cases], out.n_steps[cases] = part.nfev, part.n_steps
+        out.messages[start : start + cases.size] = part.messages
+        for name, hits in part.hits.items():
+            out.hits[name].extend((start + i, t, y) for i, t, y in hits)
+    return out
 
 
 @dataclasses.dataclass(frozen=True)

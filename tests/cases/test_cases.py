@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from flightsim.cases import Override, Simulation, case_from_mapping, default_case, load_case
@@ -216,3 +217,48 @@ def test_overrides_from_python_are_plain_values():
     with pytest.raises(CaseError) as plain:
         default_case("glider", {"parameters.cl": -1})
     assert str(plain.value) == "`parameters.cl` must be > 0, got -1."
+
+
+def test_draws_are_keyed_by_block_not_by_n_nor_by_how_they_are_cut():
+    from flightsim.cases.ensembles import DRAW_BLOCK, Dispersion
+
+    def block(n):
+        return Dispersion.from_yaml(
+            {
+                "n": n,
+                "seed": 11,
+                "cl": {"dist": "normal", "mean": 0.9, "std": 0.05},
+                "h_ft": {"dist": "uniform", "low": 1900, "high": 2100},
+            },
+            ("dispersion",),
+        )
+
+    big = block(3 * DRAW_BLOCK + 17)
+    whole = big.draws()
+    assert [v.size for v in whole.values()] == [3 * DRAW_BLOCK + 17] * 2
+    for start, stop in [(0, 5), (DRAW_BLOCK - 3, DRAW_BLOCK + 3), (5000, 3 * DRAW_BLOCK + 17), (7, 7)]:
+        part = big.draws(start, stop)
+        for key in whole:
+            assert np.array_equal(part[key], whole[key][start:stop])
+    small = block(100).draws()  # a shorter dispersion draws the same first values
+    assert all(np.array_equal(small[key], whole[key][:100]) for key in whole)
+    # Block b comes from the b-th child of SeedSequence(seed): each key's block in turn.
+    rng = np.random.default_rng(np.random.SeedSequence(11).spawn(3)[2])
+    cl, h = rng.normal(0.9, 0.05, DRAW_BLOCK), rng.uniform(1900, 2100, DRAW_BLOCK)
+    assert np.array_equal(whole["cl"][2 * DRAW_BLOCK : 3 * DRAW_BLOCK], cl)
+    assert np.array_equal(whole["h_ft"][2 * DRAW_BLOCK : 3 * DRAW_BLOCK], h)
+
+
+def test_a_million_draws_are_allowed_and_more_are_not():
+    case = case_from_mapping(
+        {
+            "model": "glider",
+            "dispersion": {"n": 1_000_000, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}},
+        },
+        "case.yaml",
+    )
+    assert case.dispersion.n == 1_000_000
+    bad(
+        {"dispersion": {"n": 1_000_001, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}}},
+        r"`dispersion\.n` must be between 1 and 1,000,000, got 1000001",
+    )

@@ -235,3 +235,42 @@ def test_b727_batch_of_mirror_cases_is_mirrored():
     keeps = [i for i in range(len(b727.STATES)) if i not in flips]
     assert batch.final[flips, 0] == pytest.approx(-batch.final[flips, 1], rel=1e-9, abs=1e-12)
     assert batch.final[keeps, 0] == pytest.approx(batch.final[keeps, 1], rel=1e-12, abs=1e-12)
+
+
+def test_chunks_of_the_batch_do_not_change_the_answer_to_the_last_bit(monkeypatch):
+    # The batch runs in chunks of CHUNK_CASES in one process; how it is cut (and with how many
+    # BLAS threads) changes no bit of any case: each case is integrated on its own steps.
+    from flightsim.integrate import batch as runner
+    from flightsim.integrate.threads import blas_threads
+
+    cl = np.linspace(0.3, 1.8, 90)
+    whole = glider_batch(cl, workers=1)
+    monkeypatch.setattr(runner, "CHUNK_CASES", 16)
+    told = []
+    cut = glider_batch(cl, workers=1, progress=told.append)
+    for field in ("t_end", "final", "status", "nfev", "n_steps"):
+        np.testing.assert_array_equal(getattr(cut, field), getattr(whole, field))
+    for name in whole.events:
+        a, b = whole.events[name], cut.events[name]
+        order_a, order_b = np.lexsort((a.t, a.case)), np.lexsort((b.t, b.case))  # hits come in step order
+        np.testing.assert_array_equal(a.case[order_a], b.case[order_b])
+        np.testing.assert_array_equal(a.t[order_a], b.t[order_b])
+        np.testing.assert_array_equal(a.y[:, order_a], b.y[:, order_b])
+    assert told == sorted(told) and 0 < told[-1] <= 1
+    assert cut.messages == whole.messages
+    assert all(n >= 1 for n in blas_threads())  # the BLAS threads are given back afterwards
+
+
+def test_blas_runs_on_one_thread_while_the_batch_steps(monkeypatch):
+    from flightsim.integrate.threads import blas_threads
+
+    seen = []
+
+    def rhs(t, y, p):
+        seen.append(blas_threads())
+        return model.rhs(t, y, p)
+
+    before = blas_threads()
+    simulate_batch(rhs, Y0.vector()[:, None], P, SETTINGS, names=NAMES, events=EVENTS, workers=1)
+    assert seen and all(n == 1 for counts in seen for n in counts)
+    assert blas_threads() == before
