@@ -146,7 +146,9 @@ def load(case, overrides: Mapping | None = None):
     raise TypeError(f"`case` must be a path, a mapping or a flightsim Case, got {type(case).__name__}")
 
 
-def run(case, *, progress: Progress | None = None) -> Result:
+def run(
+    case, *, progress: Progress | None = None, scheduler: str | None = None, workers: int | None = None
+) -> Result:
     """Run a case and return its :class:`Result`; writes nothing.
 
     Parameters
@@ -156,6 +158,13 @@ def run(case, *, progress: Progress | None = None) -> Result:
         or a loaded case (:func:`load`).
     progress : callable, optional
         ``progress(fraction)``, told now and then how far a long batch has come.
+    scheduler : str, optional
+        The address of a ``dask.distributed`` scheduler (``tcp://host:8786``) to send the
+        chunks of a large sweep or dispersion to; the result is the same to the last bit.
+    workers : int, optional
+        Run them on a local Dask cluster of this many worker processes instead (started and
+        stopped by the call). Both need ``pip install "flightsim[distributed]"``; without
+        either, nothing of Dask is imported (:mod:`flightsim.integrate.distributed`).
 
     Returns
     -------
@@ -180,10 +189,15 @@ def run(case, *, progress: Progress | None = None) -> Result:
     from flightsim import studies
 
     case = load(case)
-    return Result(studies.judge(case, studies.study(case, progress)))
+    if scheduler is None and workers is None:
+        return Result(studies.judge(case, studies.study(case, progress)))
+    from flightsim.integrate import distributed
+
+    with distributed.cluster(scheduler, workers):
+        return Result(studies.judge(case, studies.study(case, progress)))
 
 
-def _bundled(model: str, flags: dict, set: Mapping | None, keys: dict, progress) -> Result:
+def _bundled(model: str, flags: dict, set: Mapping | None, keys: dict, progress, **cluster) -> Result:
     """A model's bundled case, as its command runs it: the flags by the model's table, then keys."""
     from flightsim import models
     from flightsim.cases import Override, bundled_case, default_case
@@ -201,7 +215,7 @@ def _bundled(model: str, flags: dict, set: Mapping | None, keys: dict, progress)
         given[key] = Override(value, option)
     scenario = spec.scenario(flags)
     case = default_case(model, given) if scenario is None else bundled_case(model, scenario, given)
-    return run(case, progress=progress)
+    return run(case, progress=progress, **cluster)
 
 
 def glider(
@@ -210,6 +224,8 @@ def glider(
     *,
     set: Mapping | None = None,
     progress: Progress | None = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
     **keys,
 ) -> Result:
     """The glider from the mountain top, as ``flightsim glider`` runs it.
@@ -224,6 +240,8 @@ def glider(
         Dotted case keys to values, ``{"simulation.rtol": 1e-10}``.
     progress : callable, optional
         ``progress(fraction)`` for long sweeps.
+    scheduler, workers : optional
+        A Dask cluster for large sweeps and dispersions, as for :func:`run`.
     **keys
         Dotted case keys with ``.`` written ``__``: ``initial__h_ft=2500``.
 
@@ -239,7 +257,8 @@ def glider(
     if cl is not None and sweep_cl is not None:
         raise TypeError("`cl` and `sweep_cl` exclude each other: one flight, or a sweep")
     axis = None if sweep_cl is None else dict(zip(("start", "stop", "step"), sweep_cl, strict=True))
-    return _bundled("glider", {"cl": cl, "sweep_cl": axis}, set, keys, progress)
+    cluster = {"scheduler": scheduler, "workers": workers}
+    return _bundled("glider", {"cl": cl, "sweep_cl": axis}, set, keys, progress, **cluster)
 
 
 def b727(
@@ -249,12 +268,15 @@ def b727(
     *,
     set: Mapping | None = None,
     progress: Progress | None = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
     **keys,
 ) -> Result:
     """The Boeing 727 from a perturbed trim, as ``flightsim b727`` runs it.
 
     ``alpha0`` runs the source's case (a) over 10 s, ``beta0`` its case (b) over 1500 s
-    (unless ``t_final`` says otherwise); ``set`` and ``keys`` as for :func:`glider`
+    (unless ``t_final`` says otherwise); ``set``, ``keys``, ``scheduler`` and ``workers`` as for
+    :func:`glider`
     (``inputs__rudder_rad={"kind": "doublet", "amplitude": 0.02, "start": 1, "duration": 2}``).
 
     Examples
@@ -266,7 +288,8 @@ def b727(
     >>> [m["name"] for m in b.results["modes"]][:2]
     ['short_period', 'phugoid']
     """
-    return _bundled("b727", {"alpha0": alpha0, "beta0": beta0, "t_final": t_final}, set, keys, progress)
+    flags = {"alpha0": alpha0, "beta0": beta0, "t_final": t_final}
+    return _bundled("b727", flags, set, keys, progress, scheduler=scheduler, workers=workers)
 
 
 def tune_pid(

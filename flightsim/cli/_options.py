@@ -105,3 +105,19 @@ out_option = click.option(
     help="Output folder [default: out/<case name>].",
 )
 plots_option = click.option("--no-plots", is_flag=True, help="Write no PNG plots.")
+
+
+def cluster_options(command):
+    """``--scheduler ADDRESS`` and ``--workers N``: where a large sweep or dispersion runs."""
+    command = click.option(
+        "--workers",
+        type=click.IntRange(min=1),
+        metavar="N",
+        help="Run large sweeps and dispersions on a local Dask cluster of N worker processes.",
+    )(command)
+    return click.option(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Send the chunks of large sweeps and dispersions to the dask.distributed scheduler at "
+        "ADDRESS (tcp://host:8786). Both need pip install 'flightsim[distributed]'.",
+    )(command)

@@ -6,6 +6,7 @@ nowhere else.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import sys
@@ -82,14 +83,36 @@ def command_of(model: str) -> str:
     return "run"
 
 
-def run_case(case, config: Path | None, out: Path | None, plots: bool) -> None:
+def cluster(scheduler: str | None, workers: int | None):
+    """The Dask cluster ``--scheduler`` or ``--workers`` asks for (nothing of Dask without them)."""
+    if scheduler is None and workers is None:
+        return contextlib.nullcontext()
+    if scheduler is not None and workers is not None:
+        raise click.UsageError(
+            "--scheduler and --workers exclude each other: an existing cluster, or a local one."
+        )
+    try:
+        from flightsim.integrate import distributed
+    except ImportError:
+        fail("--scheduler and --workers need Dask: pip install 'flightsim[distributed]'.", EXIT_BAD_INPUT)
+    stack = contextlib.ExitStack()
+    try:
+        stack.enter_context(distributed.cluster(scheduler, workers))
+    except (OSError, TimeoutError) as err:
+        fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
+    return stack
+
+
+def run_case(
+    case, config: Path | None, out: Path | None, plots: bool, scheduler: str | None = None, workers=None
+) -> None:
     """Run ``case``, print the answer and the checks, write the files, exit with the verdict."""
     from flightsim import progress, text
     from flightsim.studies import execute
 
     out = out or Path("out") / case.name
     try:
-        with progress.to_stderr():
+        with progress.to_stderr(), cluster(scheduler, workers):
             report = execute(case, out, plots=plots, progress=progress.callback(f"{case.name}: integrating"))
     except CaseError as err:
         raise err.located(file=str(config) if config else "the command line") from None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from flightsim.cli._options import (
+    cluster_options,
     config_option,
     key_values,
     out_option,
@@ -47,13 +48,14 @@ MODEL = "b727"
 @set_option("simulation.rtol=1e-10")
 @out_option
 @plots_option
+@cluster_options
 @reports_errors
-def command(alpha0, beta0, t_final, initial, inputs, config, settings, out, no_plots):
+def command(alpha0, beta0, t_final, initial, inputs, config, settings, out, no_plots, scheduler, workers):
     """Boeing 727 in six degrees of freedom: a flight from a perturbed trim, and its natural modes."""
     case = build(
         MODEL, {"alpha0": alpha0, "beta0": beta0, "t_final": t_final}, config, initial, inputs, settings
     )
-    run_case(case, config, out, not no_plots)
+    run_case(case, config, out, not no_plots, scheduler, workers)
 
 
 command.model = MODEL

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from flightsim.cli._options import (
+    cluster_options,
     config_option,
     numbers,
     out_option,
@@ -28,13 +29,14 @@ MODEL = "glider"
 @set_option("simulation.rtol=1e-10")
 @out_option
 @plots_option
+@cluster_options
 @reports_errors
-def command(cl, sweep_cl, config, settings, out, no_plots):
+def command(cl, sweep_cl, config, settings, out, no_plots, scheduler, workers):
     """Can the glider fly from the 2000 ft mountain to the land 20,000 ft away?"""
     if cl is not None and sweep_cl is not None:
         raise click.UsageError("--cl and --sweep-cl exclude each other: one flight, or a sweep.")
     case = build(MODEL, {"cl": cl, "sweep_cl": sweep_cl}, config, settings)
-    run_case(case, config, out, not no_plots)
+    run_case(case, config, out, not no_plots, scheduler, workers)
 
 
 command.model = MODEL

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import click
 
-from flightsim.cli._options import plots_option
-from flightsim.cli._run import reports_errors
+from flightsim.cli._options import cluster_options, plots_option
+from flightsim.cli._run import cluster, reports_errors
 
 
 @click.command("run")
@@ -28,14 +28,17 @@ from flightsim.cli._run import reports_errors
     help="Cases run in parallel processes.",
 )
 @plots_option
+@cluster_options
 @reports_errors
-def command(cases, out, jobs, no_plots):
+def command(cases, out, jobs, no_plots, scheduler, workers):
     """Run case files (a folder: every *.yaml in it), one line per case; exit 1 if a check fails."""
     from flightsim import progress, suite
 
+    if jobs > 1 and (scheduler or workers):
+        raise click.UsageError("--jobs runs cases in local processes; with a Dask cluster give --jobs 1.")
     loaded = suite.load_all(suite.case_files(cases))
     results = []
-    with progress.to_stderr():
+    with progress.to_stderr(), cluster(scheduler, workers):
         for result in suite.run_all(loaded, out, jobs=jobs, plots=not no_plots):
             progress.clear()
             click.echo(result.summary_line())

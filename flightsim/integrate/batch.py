@@ -10,7 +10,9 @@ work nor the end time. Any other method runs the cases one by one through
 
 from __future__ import annotations
 
+import contextvars
 import dataclasses
+import functools
 import time
 from collections.abc import Callable, Sequence
 
@@ -29,6 +31,11 @@ Progress = Callable[[float], None]
 
 PROGRESS_EVERY = 25
 """Steps of the batch between two progress calls."""
+
+EXECUTOR: contextvars.ContextVar = contextvars.ContextVar("flightsim_executor", default=None)
+"""Where large batches go instead of local worker processes: set by
+:func:`flightsim.integrate.distributed.cluster` (a callable like :func:`pool.run_chunks`
+without ``workers``), None otherwise."""
 
 CHUNK_CASES = 4096
 """Cases the batch RK45 advances together in one process: a larger batch runs as consecutive
@@ -72,7 +79,8 @@ def simulate_batch(
         Processes to share the cases among. By default a batch of at least
         :data:`~flightsim.integrate.pool.PARALLEL_MIN_CASES` cases uses every core (up to
         :data:`~flightsim.integrate.pool.MAX_WORKERS`), unless this process is itself a
-        worker; the result does not depend on it.
+        worker, or a Dask cluster's workers inside
+        :func:`flightsim.integrate.distributed.cluster`; the result does not depend on it.
     progress : callable, optional
         ``progress(fraction)``, called now and then with the share of the batch done.
 
@@ -89,28 +97,35 @@ def simulate_batch(
     ends = np.broadcast_to(np.asarray(settings.t_final if t_final is None else t_final, dtype=float), (n,))
     stops = _stops(breakpoints, t0, ends)
     started = time.perf_counter()
-    workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
     job = Chunk(rhs, settings, tuple(names), tuple(events), t0)
-    if workers > 1 and pool.shippable(job, params):
-        parts = pool.run_chunks(job, y0, params, ends, stops, workers, progress)
+    remote = EXECUTOR.get() if workers is None and n >= pool.PARALLEL_MIN_CASES else None
+    workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
+    if remote is not None or (workers > 1 and pool.shippable(job, params)):
+        run = remote or functools.partial(pool.run_chunks, workers=workers)
+        parts = run(job, y0, params, ends, stops, progress=progress)
         return merged(parts, names, settings, time.perf_counter() - started)
     if settings.method == "RK45":
         out = _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress)
     else:
         out = _one_by_one(rhs, y0, params, settings, names, events, t0, stops)
+    return _trajectory(out, names, events, settings, time.perf_counter() - started)
+
+
+def _trajectory(out: Outcomes, names, events, settings, wall: float) -> BatchTrajectory:
+    """The BatchTrajectory of the Outcomes of a batch run in this process."""
     return BatchTrajectory(
         names=tuple(names),
         t_end=out.t_end,
         final=out.final,
         status=out.status,
         messages=tuple(out.messages),
-        events=_gather_hits(out.hits, events, n_states),
+        events=_gather_hits(out.hits, events, len(names)),
         nfev=out.nfev,
         n_steps=out.n_steps,
         method=settings.method,
         rtol=settings.rtol,
         atol=settings.atol,
-        wall_time_s=time.perf_counter() - started,
+        wall_time_s=wall,
     )
 
 

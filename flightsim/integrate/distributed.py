@@ -1,0 +1,91 @@
+"""Large batches on a ``dask.distributed`` cluster: an existing scheduler, or a local one.
+
+Inside :func:`cluster` every batch of at least
+:data:`~flightsim.integrate.pool.PARALLEL_MIN_CASES` cases that
+:func:`~flightsim.integrate.batch.simulate_batch` would share among local worker processes is
+cut into consecutive chunks of :data:`DASK_CHUNK_CASES` cases and sent to the cluster's
+workers instead; each worker runs its chunk in one process (the batch RK45 in cache-sized
+pieces). The answer does not change, to the last bit, with the number of workers or the
+chunk size: every case is integrated on its own steps, and a dispersion's draws depend on the
+seed and the draw's number alone (:meth:`flightsim.cases.Dispersion.draws`). The workers need
+the same flightsim, numpy and scipy as this process (``pip install "flightsim[distributed]"``
+on every machine).
+
+This module is the only one that imports Dask, and it is imported only when a scheduler or a
+number of workers is asked for (``--scheduler ADDRESS``, ``--workers N``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from collections.abc import Iterator
+
+import numpy as np
+
+from flightsim.integrate import batch
+from flightsim.integrate.params import take
+
+DASK_CHUNK_CASES = 4 * batch.CHUNK_CASES
+"""Cases per task sent to a Dask worker."""
+
+
+class DaskChunks:
+    """Runs a batch's chunks on the workers of ``client`` (what :func:`pool.run_chunks` does locally)."""
+
+    def __init__(self, client):
+        self.client = client
+
+    def __call__(self, job, y0, params, ends, stops, progress=None) -> list:
+        from dask.distributed import as_completed
+
+        n = y0.shape[1]
+        chunks = [np.arange(a, min(a + DASK_CHUNK_CASES, n)) for a in range(0, n, DASK_CHUNK_CASES)]
+        futures = [
+            self.client.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1], pure=False)
+            for c in chunks
+        ]
+        where = {future.key: k for k, future in enumerate(futures)}
+        results, done = {}, 0
+        try:
+            for future in as_completed(futures):
+                k = where[future.key]
+                results[k] = future.result()
+                done += chunks[k].size
+                if progress is not None:
+                    progress(done / n)
+        finally:
+            self.client.cancel([f for f in futures if not f.done()])
+        return [(chunks[k], results[k]) for k in range(len(chunks))]
+
+
+@contextlib.contextmanager
+def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterator[object]:
+    """Send large batches to the scheduler at ``scheduler``, or to ``workers`` local workers.
+
+    ``scheduler`` is an address such as ``tcp://10.0.0.5:8786``; without it a local cluster of
+    ``workers`` single-threaded worker processes is started, and stopped on leaving. Yields the
+    ``dask.distributed.Client``.
+    """
+    from dask.distributed import Client, LocalCluster
+
+    local = None
+    if scheduler is None:
+        local = LocalCluster(
+            n_workers=workers or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+        client = Client(local)
+    else:
+        client = Client(scheduler, timeout="15s")
+    token = batch.EXECUTOR.set(DaskChunks(client))
+    try:
+        yield client
+    finally:
+        batch.EXECUTOR.reset(token)
+        client.close()
+        if local is not None:
+            local.close()
