@@ -11,11 +11,27 @@ import json
 import math
 import os
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 
 import numpy as np
+
+CSV_BLOCK = 16_384
+"""Rows formatted at a time: a table of a million rows is written without its whole text in memory."""
+
+
+def csv_blocks(columns: Mapping[str, Sequence], block: int = CSV_BLOCK) -> Iterator[str]:
+    """The CSV text of ``columns`` (:func:`csv_text`) in pieces: the header, then ``block`` rows each."""
+    names = list(columns)
+    lengths = {name: len(columns[name]) for name in names}
+    if len(set(lengths.values())) > 1:
+        raise ValueError(f"columns differ in length: {lengths}")
+    yield ",".join(names) + "\n"
+    n = next(iter(lengths.values()), 0)
+    for start in range(0, n, block):
+        cells = [[_cell(v) for v in columns[name][start : start + block]] for name in names]
+        yield "".join(",".join(row) + "\n" for row in zip(*cells, strict=True))
 
 
 def csv_text(columns: Mapping[str, Sequence]) -> str:
@@ -24,14 +40,7 @@ def csv_text(columns: Mapping[str, Sequence]) -> str:
     Floats are written with 15 significant digits, booleans as ``true``/``false`` and missing
     values (None or NaN) as empty fields.
     """
-    names = list(columns)
-    cells = [[_cell(v) for v in columns[name]] for name in names]
-    lengths = {len(c) for c in cells}
-    if len(lengths) > 1:
-        raise ValueError(f"columns differ in length: {dict(zip(names, map(len, cells), strict=True))}")
-    lines = [",".join(names)]
-    lines += [",".join(row) for row in zip(*cells, strict=True)]
-    return "\n".join(lines) + "\n"
+    return "".join(csv_blocks(columns))
 
 
 def _cell(value: object) -> str:
@@ -137,7 +146,10 @@ class Outputs:
         self.write_text(name, json_text(data))
 
     def write_csv(self, name: str, columns: Mapping[str, Sequence]) -> None:
-        self.write_text(name, csv_text(columns))
+        """Write ``columns`` as CSV, block by block (:func:`csv_blocks`)."""
+        with open(self._stage(name), "w", encoding="utf-8", newline="") as handle:
+            for text in csv_blocks(columns):
+                handle.write(text)
 
     def write_figure(self, name: str, figure: object, dpi: int = 110) -> None:
         """Save a matplotlib Figure as PNG."""

@@ -74,3 +74,17 @@ def test_result_files_get_the_permissions_of_a_plain_open(tmp_path):
         out.write_text("a.txt", "x")
     mode = (tmp_path / "a.txt").stat().st_mode & 0o777
     assert mode == (tmp_path / "plain.txt").stat().st_mode & 0o777  # not mkstemp's 0600
+
+
+def test_a_long_table_is_written_block_by_block_as_the_same_text(tmp_path, monkeypatch):
+    from flightsim import output
+
+    columns = {"i": np.arange(1000), "x": np.linspace(0, 1, 1000), "ok": np.arange(1000) % 3 == 0}
+    whole = csv_text(columns)
+    parts = list(output.csv_blocks(columns, block=64))
+    assert len(parts) == 1 + 16 and "".join(parts) == whole
+    monkeypatch.setattr(output, "CSV_BLOCK", 7)
+    with Outputs(tmp_path / "o") as out:
+        out.write_csv("t.csv", columns)
+    assert (tmp_path / "o" / "t.csv").read_text() == whole
+    assert whole.splitlines()[1] == "0,0,true" and len(whole.splitlines()) == 1001
