@@ -34,7 +34,9 @@ class Reporter:
         if now - self.started < self.delay or now - self.last < EVERY_S:
             return
         self.last = now
-        text = f"{label}: {100 * min(max(fraction, 0.0), 1.0):5.1f} %  ({now - self.started:.0f} s)"
+        fraction = min(max(fraction, 0.0), 1.0)
+        elapsed = now - self.started
+        text = f"{label}: {100 * fraction:5.1f} %  ({elapsed:.0f} s{eta(elapsed, fraction)})"
         self.stream.write("\r" + text.ljust(self.width))
         self.stream.flush()
         self.width = len(text)
@@ -45,6 +47,14 @@ class Reporter:
             self.stream.write("\r" + " " * self.width + "\r")
             self.stream.flush()
             self.width = 0
+
+
+def eta(elapsed: float, fraction: float) -> str:
+    """``, about 40 s left``: the time still to go at the pace so far (once 1 % is done)."""
+    if not 0.01 <= fraction < 1:
+        return ""
+    left = elapsed * (1 - fraction) / fraction
+    return f", about {left:.0f} s left" if left < 120 else f", about {left / 60:.0f} min left"
 
 
 _current: ContextVar[Reporter | None] = ContextVar("flightsim_progress", default=None)

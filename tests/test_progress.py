@@ -56,3 +56,19 @@ def test_runs_shorter_than_the_delay_print_nothing_even_on_a_terminal(monkeypatc
     with progress.to_stderr(stream):
         run_sweep()
     assert stream.getvalue() == ""
+
+
+def test_the_time_left_is_estimated_from_the_pace_so_far(monkeypatch):
+    clock = iter([0.0, 10.0, 20.0, 30.0])
+    monkeypatch.setattr(progress.time, "monotonic", lambda: next(clock))
+    stream = Terminal()
+    reporter = progress.Reporter(stream, delay=0.0)
+    reporter.update("run", 0.25)  # 10 s for a quarter: 30 s to go
+    reporter.update("run", 0.002)  # too early to tell
+    reporter.update("run", 0.1)  # 30 s for a tenth: 270 s to go
+    lines = [part.strip() for part in stream.getvalue().split("\r") if part.strip()]
+    assert lines == [
+        "run:  25.0 %  (10 s, about 30 s left)",
+        "run:   0.2 %  (20 s)",
+        "run:  10.0 %  (30 s, about 4 min left)",
+    ]
