@@ -43,6 +43,26 @@ def csv_text(columns: Mapping[str, Sequence]) -> str:
     return "".join(csv_blocks(columns))
 
 
+PARQUET_MIN_ROWS = 100_000
+"""A per-case table of this many rows or more is written as Parquet when pyarrow is installed."""
+
+
+def _pyarrow():
+    """pyarrow's parquet module, or None (it is optional: ``flightsim[distributed]``)."""
+    try:
+        import pyarrow.parquet
+    except ImportError:
+        return None
+    return pyarrow.parquet
+
+
+def table_name(name: str, rows: int) -> str:
+    """The file a table called ``name`` (``dispersion.csv``) of ``rows`` rows is written to."""
+    if name.endswith(".csv") and rows >= PARQUET_MIN_ROWS and _pyarrow() is not None:
+        return name[: -len(".csv")] + ".parquet"
+    return name
+
+
 def _cell(value: object) -> str:
     if value is None:
         return ""
@@ -150,6 +170,28 @@ class Outputs:
         with open(self._stage(name), "w", encoding="utf-8", newline="") as handle:
             for text in csv_blocks(columns):
                 handle.write(text)
+
+    def write_table(self, name: str, columns: Mapping[str, Sequence]) -> str:
+        """Write ``columns`` as CSV, or as Parquet if long (:func:`table_name`); returns the file's name."""
+        rows = len(next(iter(columns.values()), ()))
+        chosen = table_name(name, rows)
+        if chosen == name:
+            self.write_csv(name, columns)
+        else:
+            self.write_parquet(chosen, columns)
+        return chosen
+
+    def write_parquet(self, name: str, columns: Mapping[str, Sequence]) -> None:
+        """Write ``columns`` as a Parquet file, one row group of :data:`CSV_BLOCK` x 8 rows at a time."""
+        import pyarrow
+
+        arrays = {key: np.asarray(values) for key, values in columns.items()}
+        n = len(next(iter(arrays.values()), ()))
+        block = 8 * CSV_BLOCK
+        schema = pyarrow.table({key: a[:0] for key, a in arrays.items()}).schema
+        with _pyarrow().ParquetWriter(self._stage(name), schema) as writer:
+            for start in range(0, n, block):
+                writer.write_table(pyarrow.table({k: a[start : start + block] for k, a in arrays.items()}))
 
     def write_figure(self, name: str, figure: object, dpi: int = 110) -> None:
         """Save a matplotlib Figure as PNG."""

@@ -88,3 +88,34 @@ def test_a_long_table_is_written_block_by_block_as_the_same_text(tmp_path, monke
         out.write_csv("t.csv", columns)
     assert (tmp_path / "o" / "t.csv").read_text() == whole
     assert whole.splitlines()[1] == "0,0,true" and len(whole.splitlines()) == 1001
+
+
+def test_a_long_per_case_table_is_parquet_when_pyarrow_is_installed(tmp_path, monkeypatch):
+    pq = pytest.importorskip("pyarrow.parquet")
+    import flightsim
+    from flightsim import output
+
+    monkeypatch.setattr(output, "PARQUET_MIN_ROWS", 300)
+    monkeypatch.setattr(output, "CSV_BLOCK", 16)  # several row groups
+    case = {
+        "model": "glider",
+        "initial": {"h_ft": 40.0},
+        "dispersion": {"n": 300, "seed": 3, "cl": {"dist": "normal", "mean": 0.9, "std": 0.05}},
+    }
+    result = flightsim.run(case)
+    written = {p.name for p in result.save(tmp_path / "long", plots=False)}
+    assert {
+        "dispersion.parquet",
+        "timeseries.csv",
+        "summary.json",
+    } <= written and "dispersion.csv" not in written
+    table = pq.read_table(tmp_path / "long" / "dispersion.parquet")
+    assert pq.ParquetFile(tmp_path / "long" / "dispersion.parquet").num_row_groups == 3
+    columns = result.tables["dispersion.csv"]
+    assert table.column_names == list(columns)
+    for name, values in columns.items():
+        np.testing.assert_array_equal(table.column(name).to_numpy(), np.asarray(values))
+    summary = json.loads((tmp_path / "long" / "summary.json").read_text())
+    assert "dispersion.parquet" in summary["files"]
+    monkeypatch.setattr(output, "_pyarrow", lambda: None)  # without pyarrow: CSV, whatever the size
+    assert {p.name for p in result.save(tmp_path / "csv", plots=False)} >= {"dispersion.csv"}

@@ -127,7 +127,7 @@ def write(report: Report, out_dir: str | Path, *, plots: bool = True) -> Report:
     previous = _previous_files(out_dir)
     with Outputs(out_dir) as out:
         for name, table in report.study.tables.items():
-            out.write_csv(name, table)
+            out.write_table(name, table)
         if plots:
             for name, draw in drawing.figures(report.case, report.study).items():
                 out.write_figure(name, draw())
