@@ -22,11 +22,14 @@ a value across a jump, not even the last stage of a step that ends on it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
-
-import numpy as np
+from typing import TYPE_CHECKING, ClassVar
 
 from flightsim.schema import Invalid, Record, param
+
+if TYPE_CHECKING:
+    import numpy as np
+
+# numpy is imported where it is used, so the command line starts without it.
 
 MAX_TABLE_POINTS = 1000
 
@@ -64,6 +67,8 @@ def _unit(unit: str) -> str:
 
 
 def _grid(t):
+    import numpy as np
+
     return np.asarray(t, dtype=float)
 
 
@@ -75,6 +80,8 @@ class Constant(Schedule):
     value: float = param(0.0, doc="the value")
 
     def __call__(self, t):
+        import numpy as np
+
         if np.ndim(t) == 0:
             return self.value
         return np.full(np.shape(t), self.value)
@@ -99,6 +106,8 @@ class Step(Schedule):
     start: float = param(0.0, ge=0.0, unit="s", doc="time of the step")
 
     def __call__(self, t):
+        import numpy as np
+
         return np.where(_grid(t) >= self.start, self.amplitude, 0.0)
 
     def switching_times(self) -> tuple[float, ...]:
@@ -118,6 +127,8 @@ class Pulse(Schedule):
     duration: float = param(gt=0.0, unit="s", doc="length of the pulse")
 
     def __call__(self, t):
+        import numpy as np
+
         t = _grid(t)
         return np.where((t >= self.start) & (t < self.start + self.duration), self.amplitude, 0.0)
 
@@ -138,6 +149,8 @@ class Doublet(Schedule):
     duration: float = param(gt=0.0, unit="s", doc="length of both halves together")
 
     def __call__(self, t):
+        import numpy as np
+
         t = _grid(t)
         middle, end = self.start + 0.5 * self.duration, self.start + self.duration
         first = (t >= self.start) & (t < middle)
@@ -181,12 +194,16 @@ class Table(Schedule):
                 )
 
     def __post_init__(self) -> None:
+        import numpy as np
+
         super().__post_init__()
         table = np.array(self.points, dtype=float)
         object.__setattr__(self, "_times", table[:, 0])
         object.__setattr__(self, "_values", table[:, 1])
 
     def __call__(self, t):
+        import numpy as np
+
         return np.interp(_grid(t), self._times, self._values)
 
     def switching_times(self) -> tuple[float, ...]:
@@ -229,6 +246,8 @@ class Inputs(Record):
 
     def history(self, t: np.ndarray) -> dict[str, np.ndarray]:
         """Each control sampled at the times ``t``, keyed by its name (the timeseries columns)."""
+        import numpy as np
+
         return {name: np.broadcast_to(s(t), np.shape(t)) for name, s in self.schedules.items()}
 
     def switching_times(self) -> tuple[float, ...]:
