@@ -11,11 +11,27 @@ import json
 import math
 import os
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 
 import numpy as np
+
+CSV_BLOCK = 16_384
+"""Rows formatted at a time: a table of a million rows is written without its whole text in memory."""
+
+
+def csv_blocks(columns: Mapping[str, Sequence], block: int = CSV_BLOCK) -> Iterator[str]:
+    """The CSV text of ``columns`` (:func:`csv_text`) in pieces: the header, then ``block`` rows each."""
+    names = list(columns)
+    lengths = {name: len(columns[name]) for name in names}
+    if len(set(lengths.values())) > 1:
+        raise ValueError(f"columns differ in length: {lengths}")
+    yield ",".join(names) + "\n"
+    n = next(iter(lengths.values()), 0)
+    for start in range(0, n, block):
+        cells = [[_cell(v) for v in columns[name][start : start + block]] for name in names]
+        yield "".join(",".join(row) + "\n" for row in zip(*cells, strict=True))
 
 
 def csv_text(columns: Mapping[str, Sequence]) -> str:
@@ -24,14 +40,27 @@ def csv_text(columns: Mapping[str, Sequence]) -> str:
     Floats are written with 15 significant digits, booleans as ``true``/``false`` and missing
     values (None or NaN) as empty fields.
     """
-    names = list(columns)
-    cells = [[_cell(v) for v in columns[name]] for name in names]
-    lengths = {len(c) for c in cells}
-    if len(lengths) > 1:
-        raise ValueError(f"columns differ in length: {dict(zip(names, map(len, cells), strict=True))}")
-    lines = [",".join(names)]
-    lines += [",".join(row) for row in zip(*cells, strict=True)]
-    return "\n".join(lines) + "\n"
+    return "".join(csv_blocks(columns))
+
+
+PARQUET_MIN_ROWS = 100_000
+"""A per-case table of this many rows or more is written as Parquet when pyarrow is installed."""
+
+
+def _pyarrow():
+    """pyarrow's parquet module, or None (it is optional: ``flightsim[distributed]``)."""
+    try:
+        import pyarrow.parquet
+    except ImportError:
+        return None
+    return pyarrow.parquet
+
+
+def table_name(name: str, rows: int) -> str:
+    """The file a table called ``name`` (``dispersion.csv``) of ``rows`` rows is written to."""
+    if name.endswith(".csv") and rows >= PARQUET_MIN_ROWS and _pyarrow() is not None:
+        return name[: -len(".csv")] + ".parquet"
+    return name
 
 
 def _cell(value: object) -> str:
@@ -137,7 +166,32 @@ class Outputs:
         self.write_text(name, json_text(data))
 
     def write_csv(self, name: str, columns: Mapping[str, Sequence]) -> None:
-        self.write_text(name, csv_text(columns))
+        """Write ``columns`` as CSV, block by block (:func:`csv_blocks`)."""
+        with open(self._stage(name), "w", encoding="utf-8", newline="") as handle:
+            for text in csv_blocks(columns):
+                handle.write(text)
+
+    def write_table(self, name: str, columns: Mapping[str, Sequence]) -> str:
+        """Write ``columns`` as CSV, or as Parquet if long (:func:`table_name`); returns the file's name."""
+        rows = len(next(iter(columns.values()), ()))
+        chosen = table_name(name, rows)
+        if chosen == name:
+            self.write_csv(name, columns)
+        else:
+            self.write_parquet(chosen, columns)
+        return chosen
+
+    def write_parquet(self, name: str, columns: Mapping[str, Sequence]) -> None:
+        """Write ``columns`` as a Parquet file, one row group of :data:`CSV_BLOCK` x 8 rows at a time."""
+        import pyarrow
+
+        arrays = {key: np.asarray(values) for key, values in columns.items()}
+        n = len(next(iter(arrays.values()), ()))
+        block = 8 * CSV_BLOCK
+        schema = pyarrow.table({key: a[:0] for key, a in arrays.items()}).schema
+        with _pyarrow().ParquetWriter(self._stage(name), schema) as writer:
+            for start in range(0, n, block):
+                writer.write_table(pyarrow.table({k: a[start : start + block] for k, a in arrays.items()}))
 
     def write_figure(self, name: str, figure: object, dpi: int = 110, format: str = "png") -> None:
         """Save a matplotlib Figure as ``format`` (png, svg or pdf), without a date in the file."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from flightsim.cli._options import (
+    cluster_options,
     config_option,
     figure_options,
     key_values,
@@ -62,9 +63,23 @@ MODEL = "b727"
 @out_option
 @plots_option
 @figure_options
+@cluster_options
 @reports_errors
 def command(
-    alpha0, beta0, t_final, initial, inputs, linearize, pairs, config, settings, out, no_plots, rendering
+    alpha0,
+    beta0,
+    t_final,
+    initial,
+    inputs,
+    linearize,
+    pairs,
+    config,
+    settings,
+    out,
+    no_plots,
+    rendering,
+    scheduler,
+    workers,
 ):
     """Boeing 727 in six degrees of freedom: a flight from a perturbed trim, and its natural modes."""
     flags = {
@@ -75,7 +90,7 @@ def command(
         "tf": list(pairs) or None,
     }
     case = build(MODEL, flags, config, initial, inputs, settings)
-    run_case(case, config, out, not no_plots, rendering)
+    run_case(case, config, out, not no_plots, rendering, scheduler, workers)
 
 
 command.model = MODEL

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import click
 
-from flightsim.cli._options import figure_options, plots_option
-from flightsim.cli._run import EXIT_BAD_INPUT, fail, reports_errors
+from flightsim.cli._options import cluster_options, figure_options, plots_option
+from flightsim.cli._run import EXIT_BAD_INPUT, cluster, fail, reports_errors
 
 
 @click.command("run")
@@ -50,14 +50,19 @@ from flightsim.cli._run import EXIT_BAD_INPUT, fail, reports_errors
 @click.option("-v", "--verbose", count=True, help="Also print every check of every case.")
 @plots_option
 @figure_options
+@cluster_options
 @reports_errors
-def command(cases, out, jobs, pattern, fail_fast, junit, quiet, verbose, no_plots, rendering):
+def command(
+    cases, out, jobs, pattern, fail_fast, junit, quiet, verbose, no_plots, rendering, scheduler, workers
+):
     """Run case files (a folder: every *.yaml and *.yml in it), one line per case; exit 1 if a check fails.
 
     Every file is validated first: if one is bad, nothing runs (exit 2).
     """
     from flightsim import progress, suite
 
+    if jobs > 1 and (scheduler or workers):
+        raise click.UsageError("--jobs runs cases in local processes; with a Dask cluster give --jobs 1.")
     files, skipped_files = suite.case_files(cases)
     for path, why in skipped_files:
         click.echo(f"skipped {path}: {why}", err=True)
@@ -75,7 +80,7 @@ def command(cases, out, jobs, pattern, fail_fast, junit, quiet, verbose, no_plot
         if not chosen:
             names = ", ".join(item.name for item in loaded)
             fail(f"no case name matches -k {pattern!r} (the cases are {names}).", EXIT_BAD_INPUT)
-        with progress.to_stderr():
+        with progress.to_stderr(), cluster(scheduler, workers):
             results = _run(suite, chosen, out, jobs, not no_plots, fail_fast, verbosity, rendering)
     raise SystemExit(_finish(suite, results, skipped_files, out, junit))
 

@@ -10,7 +10,9 @@ work nor the end time. Any other method runs the cases one by one through
 
 from __future__ import annotations
 
+import contextvars
 import dataclasses
+import functools
 import time
 from collections.abc import Callable, Sequence
 
@@ -22,12 +24,23 @@ from flightsim.integrate.params import take
 from flightsim.integrate.results import BatchTrajectory, Event, EventHits, Settings
 from flightsim.integrate.rk45 import Batch, Outcomes
 from flightsim.integrate.single import Rhs, simulate
+from flightsim.integrate.threads import one_blas_thread
 
 Progress = Callable[[float], None]
 """Told the share of a batch done, a number from 0 to 1 (for a progress bar)."""
 
 PROGRESS_EVERY = 25
 """Steps of the batch between two progress calls."""
+
+EXECUTOR: contextvars.ContextVar = contextvars.ContextVar("flightsim_executor", default=None)
+"""Where large batches go instead of local worker processes: set by
+:func:`flightsim.integrate.distributed.cluster` (a callable like :func:`pool.run_chunks`
+without ``workers``), None otherwise."""
+
+CHUNK_CASES = 4096
+"""Cases the batch RK45 advances together in one process: a larger batch runs as consecutive
+chunks of this many, whose working arrays stay in the processor's cache (the cost per case
+grows once they do not) and bound the memory the stepper needs, whatever the batch's size."""
 
 
 def simulate_batch(
@@ -66,7 +79,8 @@ def simulate_batch(
         Processes to share the cases among. By default a batch of at least
         :data:`~flightsim.integrate.pool.PARALLEL_MIN_CASES` cases uses every core (up to
         :data:`~flightsim.integrate.pool.MAX_WORKERS`), unless this process is itself a
-        worker; the result does not depend on it.
+        worker, or a Dask cluster's workers inside
+        :func:`flightsim.integrate.distributed.cluster`; the result does not depend on it.
     progress : callable, optional
         ``progress(fraction)``, called now and then with the share of the batch done.
 
@@ -83,28 +97,35 @@ def simulate_batch(
     ends = np.broadcast_to(np.asarray(settings.t_final if t_final is None else t_final, dtype=float), (n,))
     stops = _stops(breakpoints, t0, ends)
     started = time.perf_counter()
-    workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
     job = Chunk(rhs, settings, tuple(names), tuple(events), t0)
-    if workers > 1 and pool.shippable(job, params):
-        parts = pool.run_chunks(job, y0, params, ends, stops, workers, progress)
+    remote = EXECUTOR.get() if workers is None and n >= pool.PARALLEL_MIN_CASES else None
+    workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
+    if remote is not None or (workers > 1 and pool.shippable(job, params)):
+        run = remote or functools.partial(pool.run_chunks, workers=workers)
+        parts = run(job, y0, params, ends, stops, progress=progress)
         return merged(parts, names, settings, time.perf_counter() - started)
     if settings.method == "RK45":
-        out = _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
+        out = _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress)
     else:
         out = _one_by_one(rhs, y0, params, settings, names, events, t0, stops)
+    return _trajectory(out, names, events, settings, time.perf_counter() - started)
+
+
+def _trajectory(out: Outcomes, names, events, settings, wall: float) -> BatchTrajectory:
+    """The BatchTrajectory of the Outcomes of a batch run in this process."""
     return BatchTrajectory(
         names=tuple(names),
         t_end=out.t_end,
         final=out.final,
         status=out.status,
         messages=tuple(out.messages),
-        events=_gather_hits(out.hits, events, n_states),
+        events=_gather_hits(out.hits, events, len(names)),
         nfev=out.nfev,
         n_steps=out.n_steps,
         method=settings.method,
         rtol=settings.rtol,
         atol=settings.atol,
-        wall_time_s=time.perf_counter() - started,
+        wall_time_s=wall,
     )
 
 
@@ -130,6 +151,41 @@ def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outco
         if progress is not None and steps % PROGRESS_EVERY == 0:
             progress(batch.fraction_done())
     return batch
+
+
+def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outcomes:
+    """:func:`_rk45` on consecutive chunks of :data:`CHUNK_CASES` cases, gathered into one Outcomes.
+
+    BLAS runs on one thread meanwhile (:func:`~flightsim.integrate.threads.one_blas_thread`).
+    """
+    n_states, n = y0.shape
+    if n <= CHUNK_CASES:
+        with one_blas_thread():
+            return _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
+    out = Outcomes(n_states, n, events)
+    for start in range(0, n, CHUNK_CASES):
+        cases = np.arange(start, min(start + CHUNK_CASES, n))
+        told = None
+        if progress is not None:
+            told = lambda fraction, a=start, size=cases.size: progress((a + fraction * size) / n)  # noqa: E731
+        with one_blas_thread():
+            part = _rk45(
+                rhs,
+                y0[:, cases],
+                take(params, cases, n),
+                settings,
+                events,
+                t0,
+                stops[cases],
+                ends[cases],
+                told,
+            )
+        out.status[cases], out.t_end[cases], out.final[:, cases] = part.status, part.t_end, part.final
+        out.nfev[cases], out.n_steps[cases] = part.nfev, part.n_steps
+        out.messages[start : start + cases.size] = part.messages
+        for name, hits in part.hits.items():
+            out.hits[name].extend((start + i, t, y) for i, t, y in hits)
+    return out
 
 
 @dataclasses.dataclass(frozen=True)

@@ -139,7 +139,7 @@ def write(report: Report, out_dir: str | Path, *, plots: bool = True, rendering=
     previous = _previous_files(out_dir)
     with Outputs(out_dir) as out:
         for name, table in report.study.tables.items():
-            out.write_csv(name, table)
+            out.write_table(name, table)
         for name, document in report.study.documents.items():
             out.write_json(name, document)
         if plots:
