@@ -210,9 +210,13 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
             return int(value)
     elif kind is float:
         if isinstance(value, int | float) and not isinstance(value, bool):
-            if not math.isfinite(value):
+            try:
+                number = float(value)
+            except OverflowError:
+                raise Invalid(path, f"must be a finite number, got {describe(value)}") from None
+            if not math.isfinite(number):
                 raise Invalid(path, f"must be a finite number, got {value}")
-            return float(value)
+            return number
     elif kind is str:
         if isinstance(value, str):
             return value
@@ -243,14 +247,22 @@ def expected(kind: Any) -> str:
     }.get(kind, getattr(kind, "__name__", str(kind)))
 
 
+SHORT = 60
+"""Characters of a value an error message echoes at most."""
+
+
 def describe(value: object) -> str:
-    """A short, user-facing description of a value read from YAML."""
+    """A short, user-facing description of a value read from YAML (at most :data:`SHORT` of it)."""
     if value is None:
         return "null"
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
+        if len(value) > SHORT:
+            return f"the string {value[:SHORT]!r}... ({len(value):,} characters)"
         return f"the string {value!r}"
+    if isinstance(value, int) and value.bit_length() > 4 * SHORT:
+        return f"an integer of about {round(value.bit_length() * math.log10(2)):,} digits"
     if isinstance(value, int | float):
         return f"{value!r}"
     if isinstance(value, Mapping):

@@ -33,6 +33,7 @@ from flightsim.cases import inputs as _inputs  # noqa: F401  (registers the sche
 from flightsim.cases.ensembles import MAX_SWEEP_CASES, Axis, Dispersion, Distribution, FlightCase, Sweep
 from flightsim.cases.expect import Expectations
 from flightsim.errors import CaseError
+from flightsim.limits import MAX_STEPS, MAX_WALL_TIME_S
 from flightsim.schema import Invalid, Record, build, describe, param, suggest
 
 __all__ = [
@@ -71,10 +72,20 @@ class Simulation(Record):
     atol: float = param(1e-8, ge=0.0, doc="absolute tolerance, in each state's unit")
     method: Method = param("RK45", doc="any scipy solve_ivp method")
     max_step: float | None = param(None, gt=0.0, unit="s", doc="largest step; none by default")
+    max_wall_time_s: float = param(
+        MAX_WALL_TIME_S, gt=0.0, unit="s", doc="wall-clock time one case may take; over it, exit 3"
+    )
 
     def check(self) -> None:
         if self.rtol < 1e-13:
             raise Invalid("rtol", f"must be >= 1e-13 (100 machine epsilons), got {self.rtol:g}")
+        if self.max_step is not None and self.t_final / self.max_step > MAX_STEPS:
+            raise Invalid(
+                "max_step",
+                f"gives at least {self.t_final / self.max_step:.3g} steps over t_final = {self.t_final:g} s; "
+                f"a case may take {MAX_STEPS:,}, so max_step must be >= "
+                f"{self.t_final / (MAX_STEPS):.3g} s",
+            )
         rows = self.t_final / self.output_step
         if rows > MAX_OUTPUT_ROWS:
             raise Invalid(

@@ -47,7 +47,11 @@ class Axis:
             raise Invalid((*path, "step"), f"must be > 0, got {step:g}")
         if stop < start:
             raise Invalid((*path, "stop"), f"must be >= start ({start:g}), got {stop:g}")
-        count = math.floor((stop - start) / step + 1e-9) + 1
+        span = (stop - start) / step  # may overflow to inf (a step of 5e-324)
+        if not span < MAX_SWEEP_CASES:
+            many = f"{span:,.0f}" if math.isfinite(span) else "more than 1e308"
+            raise Invalid((*path, "step"), f"gives {many} cases; at most {MAX_SWEEP_CASES:,} are run")
+        count = math.floor(span + 1e-9) + 1
         if count > MAX_SWEEP_CASES:
             raise Invalid((*path, "step"), f"gives {count:,} cases; at most {MAX_SWEEP_CASES:,} are run")
         values = tuple(start + i * step for i in range(count))

@@ -7,7 +7,10 @@ What this adds to ``safe_load``:
 * explicit tags (``!!python/object``, ``!!binary``, ``!custom`` ...) are errors;
 * aliases may not expand beyond :data:`MAX_NODES` nodes ("billion laughs") nor refer to
   themselves;
-* empty files, files that are not UTF-8 text and files larger than :data:`MAX_BYTES` are errors.
+* empty files, files that are not UTF-8 text, text with control characters (NUL, ESC, ...; tab
+  and newlines are fine) and files larger than :data:`MAX_BYTES` are errors; at most
+  ``MAX_BYTES + 1`` bytes are ever read, so ``/dev/zero`` or a pipe that never ends is refused
+  at once.
 
 Every error is a :class:`~flightsim.errors.CaseError` whose message names the file.
 """
@@ -40,6 +43,11 @@ _FLOAT = re.compile(
 )
 
 
+# Characters YAML does not allow in a stream (C0 controls but tab and newlines, DEL, C1, the
+# surrogates, U+FFFE and U+FFFF): PyYAML's reader raises on them outside its own error types.
+_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x84\x86-\x9f\ud800-\udfff\ufffe\uffff]")
+
+
 class _Loader(yaml.SafeLoader):
     """SafeLoader with the exponent-only float form resolved as a float."""
 
@@ -57,13 +65,14 @@ def read_yaml(path: str | Path) -> object:
     """
     path = Path(path)
     try:
-        raw = path.read_bytes()
+        with path.open("rb") as handle:
+            raw = handle.read(MAX_BYTES + 1)
     except IsADirectoryError:
         raise CaseError(f"{path}: is a folder, expected a YAML case file.") from None
     except OSError as err:
         raise CaseError(f"{path}: cannot be read ({err.strerror or err}).") from err
     if len(raw) > MAX_BYTES:
-        raise CaseError(f"{path}: is {len(raw):,} bytes; a case file may be {MAX_BYTES:,} at most.")
+        raise CaseError(f"{path}: is over {MAX_BYTES:,} bytes; a case file may be {MAX_BYTES:,} at most.")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
@@ -73,6 +82,12 @@ def read_yaml(path: str | Path) -> object:
 
 def parse_yaml(text: str, source: str = "<string>") -> object:
     """Parse one YAML document from ``text``; ``source`` names it in error messages."""
+    bad = _CONTROL.search(text)
+    if bad:
+        line = text.count("\n", 0, bad.start()) + 1
+        raise CaseError(
+            f"{source}: holds the control character {bad.group()!r} (line {line}); a case file is plain text."
+        )
     loader = _Loader(text)
     try:
         node = loader.get_single_node()
@@ -89,6 +104,13 @@ def parse_yaml(text: str, source: str = "<string>") -> object:
         raise CaseError(f"{source}: is not valid YAML: {err}.") from None
     except RecursionError:
         raise CaseError(f"{source}: is nested too deeply to be a case file.") from None
+    except CaseError:
+        raise
+    except (ValueError, OverflowError) as err:
+        # A scalar the resolver accepts but Python cannot convert: an integer of over 4,300
+        # digits, a timestamp such as 2024-13-40.
+        reason = "an integer of over 4,300 digits" if "digits" in str(err) else str(err)[:60]
+        raise CaseError(f"{source}: holds a value that cannot be read ({reason}).") from None
     finally:
         loader.dispose()
 

@@ -19,7 +19,7 @@ import numpy as np
 from flightsim.errors import IntegrationError
 from flightsim.integrate import pool
 from flightsim.integrate.params import take
-from flightsim.integrate.results import BatchTrajectory, Event, EventHits, Settings
+from flightsim.integrate.results import LARGE, MAX_WALL_TIME_S, BatchTrajectory, Event, EventHits, Settings
 from flightsim.integrate.rk45 import Batch, Outcomes
 from flightsim.integrate.single import Rhs, simulate
 
@@ -122,14 +122,34 @@ def _stops(breakpoints, t0: float, ends: np.ndarray) -> np.ndarray:
 
 def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outcomes:
     batch = Batch(rhs, params, events, settings, stops, ends)
+    limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
+    deadline = time.perf_counter() + limit
     batch.start(t0, y0)
     steps = 0
     while batch.idx.size:
         batch.step()
         steps += 1
+        _guard(batch, deadline, limit)
         if progress is not None and steps % PROGRESS_EVERY == 0:
             progress(batch.fraction_done())
     return batch
+
+
+def _guard(batch: Batch, deadline: float, limit: float) -> None:
+    """Stop the cases whose state or derivative left :data:`LARGE` (the error norm would overflow),
+    and every case still running past the wall-clock ``deadline``."""
+    with np.errstate(invalid="ignore"):
+        huge = ~((np.abs(batch.y) <= LARGE).all(axis=0) & (np.abs(batch.f) <= LARGE).all(axis=0))
+    late = np.ones_like(huge) if time.perf_counter() > deadline else np.zeros_like(huge)
+    if huge.any():
+        batch._fail(np.flatnonzero(huge), f"the state or its derivative grew beyond {LARGE:.0e} (overflow)")
+    if late.any():
+        batch._fail(
+            np.flatnonzero(late & ~huge),
+            f"ran longer than {limit:g} s of wall time (simulation.max_wall_time_s)",
+        )
+    if huge.any() or late.any():
+        batch._retire(huge | late)
 
 
 @dataclasses.dataclass(frozen=True)

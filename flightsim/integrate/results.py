@@ -12,9 +12,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from flightsim.errors import IntegrationError
+from flightsim.limits import MAX_EVALUATIONS, MAX_WALL_TIME_S  # noqa: F401  (the runner's budgets)
 
-MAX_EVALUATIONS = 5_000_000
-"""Right-hand-side evaluations one case may take before the runner gives up on it."""
+LARGE = 1e150
+"""Largest magnitude of a state or derivative the runner trusts: beyond about 1e154 the square
+in the solver's error norm overflows, its step-size control is blind, and a run "ends" at once
+with an answer no finite integration could give (a touchdown at t = 0). Such a run is stopped
+as a numerical failure instead."""
 
 
 @dataclass(frozen=True)
@@ -27,6 +31,7 @@ class Settings:
     atol: float = 1e-8
     method: str = "RK45"
     max_step: float | None = None
+    max_wall_time_s: float = MAX_WALL_TIME_S
 
 
 @dataclass(frozen=True)

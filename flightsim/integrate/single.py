@@ -6,9 +6,11 @@ no step straddles a discontinuity of an input, and returns a
 :class:`~flightsim.integrate.results.Trajectory` sampled on the uniform
 ``settings.output_step`` grid with the event instants added as rows.
 
-A non-finite state or derivative stops the run with an
-:class:`~flightsim.errors.IntegrationError` at once: scipy's RK45 otherwise keeps shrinking its
-step on an always-NaN right-hand side and never returns.
+A non-finite state or derivative, or one beyond :data:`~flightsim.integrate.results.LARGE`,
+stops the run with an :class:`~flightsim.errors.IntegrationError` at once: scipy's RK45
+otherwise keeps shrinking its step on an always-NaN right-hand side and never returns, or
+steps blindly once its error norm overflows. So does a run past
+``settings.max_wall_time_s`` of wall-clock time or :data:`MAX_EVALUATIONS` evaluations.
 """
 
 from __future__ import annotations
@@ -22,7 +24,15 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from flightsim.errors import IntegrationError
-from flightsim.integrate.results import MAX_EVALUATIONS, Event, Settings, SolverStats, Trajectory
+from flightsim.integrate.results import (
+    LARGE,
+    MAX_EVALUATIONS,
+    MAX_WALL_TIME_S,
+    Event,
+    Settings,
+    SolverStats,
+    Trajectory,
+)
 
 Rhs = Callable[[float, np.ndarray, object], np.ndarray]
 
@@ -77,9 +87,9 @@ def simulate(
         raise ValueError(f"`y0` has shape {y.shape}, expected ({len(names)},)")
     if not np.all(np.isfinite(y)):
         raise IntegrationError(f"the initial state is not finite: {y.tolist()}.")
-    guarded = _Guarded(rhs, params, names)
+    guarded = _Guarded(rhs, params, names, getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S))
     stops = [t0, *sorted(b for b in set(breakpoints) if t0 < b < settings.t_final), settings.t_final]
-    started = time.perf_counter()
+    started = guarded.started
     run = _Pieces(events)
     scipy_events = [_scipy_event(e, params) for e in events]
     for start, stop in itertools.pairwise(stops):
@@ -110,41 +120,62 @@ class _Guarded:
     switching time must not see the input after the switch.
     """
 
-    def __init__(self, rhs: Rhs, params: object, names: Sequence[str]):
+    def __init__(self, rhs: Rhs, params: object, names: Sequence[str], max_wall_time_s: float):
         self.rhs, self.params, self.names = rhs, params, names
         self.nfev = 0
         self.segment_end = math.inf
+        self.started = time.perf_counter()
+        self.deadline = self.started + max_wall_time_s
+        self.max_wall_time_s = max_wall_time_s
 
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         self.nfev += 1
         if self.nfev > MAX_EVALUATIONS:
             raise _NonFinite(t, f"took more than {MAX_EVALUATIONS:,} evaluations (stiff or chaotic?)")
-        dydt = self.rhs(t if t < self.segment_end else _before(self.segment_end), y, self.params)
-        if not np.all(np.isfinite(dydt)):
-            bad = self.names[int(np.argmin(np.isfinite(dydt)))]
-            what = "the state" if not np.all(np.isfinite(y)) else "the derivative"
+        if not math.isfinite(t):
+            raise _NonFinite(t, "the solver's step size is not finite (is atol 0 with a state at zero?)")
+        if self.nfev % 64 == 0 and time.perf_counter() > self.deadline:
+            raise _NonFinite(
+                t, f"ran longer than {self.max_wall_time_s:g} s of wall time (simulation.max_wall_time_s)"
+            )
+        with np.errstate(all="ignore"):  # a non-finite or huge result is reported just below
+            dydt = self.rhs(t if t < self.segment_end else _before(self.segment_end), y, self.params)
+            sane = np.abs(dydt) <= LARGE
+        if not np.all(sane):
+            bad = self.names[int(np.argmin(sane))]
+            what = "the state" if not np.all(np.abs(y) <= LARGE) else "the derivative"
+            if np.all(np.isfinite(dydt)):
+                raise _NonFinite(t, f"{what} of `{bad}` grew beyond {LARGE:.0e} (overflow)")
             raise _NonFinite(t, f"{what} of `{bad}` became non-finite")
         return dydt
 
 
 def _solve(fun, span, y, settings: Settings, scipy_events: list, dense: bool):
     """One stretch between breakpoints through ``solve_ivp``; its failures as IntegrationError."""
+    # Overflow inside scipy's step control ends in _NonFinite below; its warnings say nothing more.
     try:
-        sol = solve_ivp(
-            fun,
-            span,
-            y,
-            method=settings.method,
-            rtol=settings.rtol,
-            atol=settings.atol,
-            max_step=settings.max_step or math.inf,
-            events=scipy_events or None,
-            dense_output=dense,
-        )
+        with np.errstate(all="ignore"):
+            sol = solve_ivp(
+                fun,
+                span,
+                y,
+                method=settings.method,
+                rtol=settings.rtol,
+                atol=settings.atol,
+                max_step=settings.max_step or math.inf,
+                events=scipy_events or None,
+                dense_output=dense,
+            )
     except _NonFinite as err:
-        raise IntegrationError(f"the integration failed at t = {err.t:.6g} s: {err.what}.") from None
+        at = f"t = {err.t:.6g} s" if math.isfinite(err.t) else f"the first step from t = {span[0]:g} s"
+        raise IntegrationError(f"the integration failed at {at}: {err.what}.") from None
     if sol.status < 0:
-        raise IntegrationError(f"the integration failed at t = {sol.t[-1]:.6g} s: {sol.message}")
+        at = (
+            f"t = {sol.t[-1]:.6g} s"
+            if np.isfinite(sol.t[-1])
+            else f"the start of ({span[0]:g}, {span[1]:g}) s"
+        )
+        raise IntegrationError(f"the integration failed at {at}: {sol.message}")
     return sol
 
 

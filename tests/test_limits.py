@@ -1,0 +1,112 @@
+"""Budgets and guards (flightsim/limits.py and its users): every example of issue 11's fuzzing
+campaign is refused cleanly (exit 2), stopped as a numerical failure (exit 3), or runs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flightsim.cases import Simulation
+from flightsim.cases.ensembles import Axis
+from flightsim.cases.yamlsafe import MAX_BYTES, parse_yaml, read_yaml
+from flightsim.errors import CaseError, IntegrationError
+from flightsim.integrate import Settings, simulate
+from flightsim.limits import MAX_STEPS
+from flightsim.schema import Invalid, describe
+from tests.conftest import files_under
+
+
+def clean(result, code: int) -> str:
+    """stderr of ``result``, checked: exit ``code``, no traceback, at most three lines (click's
+    usage and hint, and the error)."""
+    assert result.exit_code == code, (result.stdout, result.stderr)
+    assert "Traceback" not in result.stderr
+    assert len([line for line in result.stderr.splitlines() if line.strip()]) <= 3, result.stderr
+    return result.stderr
+
+
+@pytest.mark.parametrize("char", ["\0", "\x1b", "\x7f", "\x9b", "\ufffe"])
+def test_control_characters_are_refused_with_their_line(char):
+    with pytest.raises(CaseError, match=r"x\.yaml: holds the control character .* \(line 2\)"):
+        parse_yaml(f"model: m\nname: a{char}\n", source="x.yaml")
+
+
+def test_tabs_and_newlines_are_text():
+    assert parse_yaml("a: 'x\ty'\r\nb: 2\n") == {"a": "x\ty", "b": 2}
+
+
+def test_an_endless_file_is_refused_after_max_bytes():
+    with pytest.raises(CaseError, match=f"is over {MAX_BYTES:,} bytes"):
+        read_yaml("/dev/zero")
+
+
+def test_an_integer_too_long_for_python_is_refused():
+    with pytest.raises(CaseError, match="an integer of over 4,300 digits"):
+        parse_yaml("a: " + "1" * 4400)
+
+
+def test_a_timestamp_out_of_range_is_refused():
+    with pytest.raises(CaseError, match="holds a value that cannot be read"):
+        parse_yaml("a: 2024-13-40")
+
+
+def test_an_integer_too_big_for_a_float_names_its_size(cli):
+    stderr = clean(cli("glider", "--set", "parameters.cl=1" + "0" * 400), 2)
+    assert "`parameters.cl` must be a finite number, got an integer of about 400 digits" in stderr
+
+
+def test_a_long_value_is_echoed_cut():
+    text = describe("a" * 200_000)
+    assert len(text) < 120 and "200,000 characters" in text
+
+
+def test_a_sweep_whose_count_overflows_is_refused():
+    with pytest.raises(Invalid, match=r"`step` gives more than 1e308 cases"):
+        Axis.from_range(0.0, 1.0, 5e-324)
+
+
+def test_a_max_step_over_the_step_budget_is_refused_before_the_run():
+    with pytest.raises(Invalid, match=r"`max_step` gives at least .* steps") as err:
+        Simulation(t_final=600.0, max_step=600.0 / MAX_STEPS / 2)
+    assert err.value.key == "max_step"
+    Simulation(t_final=600.0, max_step=600.0 / MAX_STEPS)  # the budget itself is allowed
+
+
+def test_an_impossible_gravity_is_a_numerical_failure_not_a_touchdown_at_t_0(cli, tmp_path):
+    stderr = clean(cli("glider", "--set", "parameters.g_ftps2=1e300"), 3)
+    assert "grew beyond 1e+150 (overflow)" in stderr
+    assert files_under(tmp_path) == []
+
+
+def test_an_overflowing_derivative_stops_the_runner():
+    with pytest.raises(IntegrationError, match="the derivative of `x` grew beyond 1e\\+150"):
+        simulate(lambda t, y, p: np.array([1e200]), [0.0], None, Settings(1.0, 0.1), names=("x",))
+
+
+def test_the_wall_time_guard_stops_a_slow_case():
+    def slow(t, y, p):
+        import time
+
+        time.sleep(1e-3)
+        return -1e4 * y  # stiff: RK45 crawls
+
+    with pytest.raises(
+        IntegrationError, match=r"ran longer than 0.2 s of wall time \(simulation.max_wall_time_s\)"
+    ):
+        simulate(slow, [1.0], None, Settings(100.0, 1.0, max_wall_time_s=0.2), names=("x",))
+
+
+def test_zero_atol_with_a_zero_state_says_why_not_t_nan(cli):
+    stderr = clean(cli("glider", "--set", "simulation.rtol=1e-13", "--set", "simulation.atol=0"), 3)
+    assert "nan" not in stderr and "atol" in stderr
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("glider", "--set", "parameters.cl=0.5", "--cl", "0.6"),
+        ("glider", "--set", "parameters.cl=0.5", "--set", "parameters.cl=0.6"),
+    ],
+)
+def test_two_options_for_one_key_are_refused(cli, args):
+    assert "both set `parameters.cl`" in clean(cli(*args), 2)
