@@ -16,9 +16,10 @@ import pkgutil
 import click
 
 from flightsim import __version__
+from flightsim.cli._run import Main
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=Main, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="flightsim")
 def main() -> None:
     """Flight-dynamics toolkit: a command per model of the source assignment, and `run` for case files.

@@ -6,9 +6,12 @@ nowhere else.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 
 import click
@@ -17,6 +20,62 @@ from flightsim.cli._options import merged
 from flightsim.errors import CaseError, IntegrationError
 
 EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_NUMERICAL = 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM, as a shell reports them
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived: raised in the main thread so that every ``finally`` runs (staged files
+    deleted, worker processes stopped) before the exit."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
+
+
+class Main(click.Group):
+    """The ``flightsim`` group: Ctrl-C and SIGTERM end a run with one line and 130 / 143, and
+    output that cannot be written (``--help > /dev/full``) is one line, not a traceback."""
+
+    def main(self, *args, **kwargs):
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _terminate)
+        try:
+            return super().main(*args, **kwargs)
+        except OSError as err:  # click handles EPIPE itself; this is ENOSPC, EIO ...
+            _quiet_stdout()
+            click.echo(f"Error: cannot write the output: {err.strerror or err}.", err=True)
+            raise SystemExit(EXIT_BAD_INPUT) from None
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt:
+            _stopped("interrupted", EXIT_INTERRUPTED)
+        except Terminated:
+            _stopped("terminated", EXIT_TERMINATED)
+
+
+def _stopped(how: str, code: int) -> None:
+    click.echo(f"\nStopped: {how}; the output folder is as it was before this run.", err=True)
+    raise SystemExit(code)
+
+
+def _quiet_stdout() -> None:
+    """Send what is still to be printed to /dev/null (stdout was closed or is full)."""
+    with contextlib.suppress(OSError, ValueError):  # no stdout at all, or not a real file
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+
+
+def say(text: str) -> None:
+    """Print a line of the answer; a reader that went away (``| head``) does not fail the run."""
+    try:
+        click.echo(text)
+    except BrokenPipeError:
+        _quiet_stdout()
 
 
 def fail(message: str, code: int) -> None:
@@ -37,8 +96,8 @@ def reports_errors(command):
             fail(f"numerical failure: {err}", EXIT_NUMERICAL)
         except BrokenPipeError:
             # stdout was closed early (`flightsim ... | head`): the files are written; stop quietly.
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-            raise SystemExit(EXIT_CHECK_FAILED) from None
+            _quiet_stdout()
+            raise SystemExit(0) from None
         except OSError as err:
             where = f" {err.filename}" if err.filename else ""
             fail(f"cannot write the results{where}: {err.strerror or err}.", EXIT_BAD_INPUT)
@@ -93,12 +152,12 @@ def run_case(case, config: Path | None, out: Path | None, plots: bool) -> None:
             report = execute(case, out, plots=plots, progress=progress.callback(f"{case.name}: integrating"))
     except CaseError as err:
         raise err.located(file=str(config) if config else "the command line") from None
-    click.echo(text.answer(case, report.study))
+    say(text.answer(case, report.study))
     for failure in report.study.failures:
-        click.echo(f"  FAIL  {failure}")
+        say(f"  FAIL  {failure}")
     for check in report.checks:
-        click.echo(f"  {'pass' if check.passed else 'FAIL'}  expect `{check.path}`: {check.detail}")
-    click.echo(f"Wrote {out}/: {', '.join(p.name for p in report.files)}")
+        say(f"  {'pass' if check.passed else 'FAIL'}  expect `{check.path}`: {check.detail}")
+    say(f"Wrote {out}/: {', '.join(p.name for p in report.files)}")
     if report.removed:
-        click.echo(f"Removed what the previous run there left: {', '.join(p.name for p in report.removed)}")
+        say(f"Removed what the previous run there left: {', '.join(p.name for p in report.removed)}")
     raise SystemExit(report.exit_code)

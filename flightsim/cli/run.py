@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from flightsim.cli._options import plots_option
-from flightsim.cli._run import reports_errors
+from flightsim.cli._run import reports_errors, say
 
 
 @click.command("run")
@@ -38,7 +38,7 @@ def command(cases, out, jobs, no_plots):
     with progress.to_stderr():
         for result in suite.run_all(loaded, out, jobs=jobs, plots=not no_plots):
             progress.clear()
-            click.echo(result.summary_line())
+            say(result.summary_line())
             if result.error:
                 click.echo(f"Error: {result.error}", err=True)
             results.append(result)

@@ -91,7 +91,8 @@ def run_chunks(
     n = y0.shape[1]
     count = min(n, workers * CHUNKS_PER_WORKER)
     chunks = [np.arange(i, n, count) for i in range(count)]
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context(method)) as executor:
+    executor = ProcessPoolExecutor(max_workers=workers, mp_context=context(method), initializer=_worker_setup)
+    try:
         futures = {
             executor.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1]): k
             for k, c in enumerate(chunks)
@@ -103,4 +104,36 @@ def run_chunks(
             done += chunks[k].size
             if progress is not None:
                 progress(done / n)
+    except BaseException:
+        _stop(executor)
+        raise
+    executor.shutdown()
     return [(chunks[k], results[k]) for k in range(count)]
+
+
+def _stop(executor) -> None:
+    """Stop a pool at once (Ctrl-C, SIGTERM, a failed chunk): queued chunks are dropped and the
+    workers killed, rather than waited for as ``shutdown`` would."""
+    processes = list((getattr(executor, "_processes", None) or {}).values())  # no public accessor
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+
+
+def _worker_setup() -> None:
+    """In each worker: Ctrl-C is the parent's to handle (it stops the workers), SIGTERM kills, and
+    a watchdog thread ends the worker as soon as its parent is gone, even mid-chunk."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        threading.Thread(target=_exit_with, args=(parent,), daemon=True).start()
+
+
+def _exit_with(parent) -> None:
+    parent.join()
+    os._exit(1)
