@@ -110,3 +110,24 @@ def test_zero_atol_with_a_zero_state_says_why_not_t_nan(cli):
 )
 def test_two_options_for_one_key_are_refused(cli, args):
     assert "both set `parameters.cl`" in clean(cli(*args), 2)
+
+
+@pytest.mark.parametrize(
+    ("setting", "key"),
+    [
+        ("response.output_step=1e-9", "response.output_step"),
+        ("specification.tau_s=1e6", "specification.tau_s"),
+        ("specification.max_overshoot_pct=99.999", "specification.max_overshoot_pct"),
+    ],
+)
+def test_a_response_grid_over_the_row_budget_is_refused_before_the_run(cli, tmp_path, setting, key):
+    stderr = clean(cli("tune-pid", "--no-tune", "--no-plots", "--set", setting), 2)
+    assert f"`{key}` gives a reference response of at least" in stderr
+    assert "set `response.t_final` or a larger `response.output_step`" in stderr
+    assert files_under(tmp_path) == []
+
+
+def test_a_reference_model_too_fast_for_double_precision_is_a_numerical_failure(cli, tmp_path):
+    stderr = clean(cli("tune-pid", "--no-tune", "--no-plots", "--set", "specification.tau_s=1e-6"), 3)
+    assert "the Lyapunov solution lost its precision" in stderr
+    assert files_under(tmp_path) == []

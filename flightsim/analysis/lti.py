@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flightsim.analysis.expm import expm, powers, propagate
+from flightsim.errors import IntegrationError
 from flightsim.models.linear import StateSpace
 
 SETTLING_BAND = 0.02
@@ -410,9 +411,15 @@ def _settling_time(r: StepResponse, yf: float) -> float | None:
 
 def _energy(a: np.ndarray, c: np.ndarray, w: np.ndarray) -> float:
     """``int_0^inf (c expm(a t) w)^2 dt`` for stable ``a``: ``w' P w`` with ``a' P + P a + c c' = 0``."""
+    import warnings
+
     import scipy.linalg as sla
 
-    gramian = sla.solve_continuous_lyapunov(a.T, -np.outer(c, c))
+    with warnings.catch_warnings():
+        # "eigenvalue pair whose sum is very close to zero": the energy then comes out wrong in
+        # sign or size, which relative_gap reports as a numerical failure.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        gramian = sla.solve_continuous_lyapunov(a.T, -np.outer(c, c))
     return float(w @ gramian @ w)
 
 
@@ -442,6 +449,11 @@ def relative_gap(system: StateSpace, reference: StateSpace, reference_energy: fl
     c = np.concatenate([system.c, -reference.c])
     mismatch = _energy(a, c, np.linalg.solve(a, b))
     tracking = transient_energy(reference) if reference_energy is None else reference_energy
+    if not (tracking > 0.0 and math.isfinite(mismatch)):
+        raise IntegrationError(
+            f"the step-response energies came out {tracking:.3g} (reference) and {mismatch:.3g} "
+            "(mismatch): the Lyapunov solution lost its precision (time scales too far apart?)"
+        )
     return math.sqrt(max(mismatch, 0.0) / tracking)
 
 

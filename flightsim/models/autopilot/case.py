@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -82,6 +83,13 @@ class Response(Record):
             )
 
 
+def reference_horizon_s(spec: Specification) -> float:
+    """A lower bound of the default response horizon: 10 tau, and 1.5 times the reference model's
+    2 % settling time, about 4 / (zeta wn) (its envelope exp(-zeta wn t) falls to 2 %)."""
+    settling = math.log(50.0) / (spec.zeta * spec.wn_radps) if spec.zeta < 1.0 else 0.0
+    return max(1.5 * settling, 10.0 * spec.tau_s)
+
+
 @dataclass(frozen=True)
 class AutopilotCase(Case):
     """The pitch autopilot of SPEC §1.3: evaluate PID gains, and tune them to the specification."""
@@ -95,8 +103,28 @@ class AutopilotCase(Case):
     response: Response = param(factory=Response)
     expect: Expectations = param(factory=Expectations)
 
+    def _check_response_budget(self) -> None:
+        """The response grid's rows, known before the run when ``response.t_final`` is null only
+        as a lower bound (the closed loop may settle later still; :meth:`Tune.table` checks again)."""
+        if self.response.t_final is not None:
+            return
+        horizon = reference_horizon_s(self.specification)
+        rows = horizon / self.response.output_step
+        if rows > MAX_OUTPUT_ROWS:
+            slow = 10.0 * self.specification.tau_s >= horizon
+            key = ("specification", "tau_s" if slow else "max_overshoot_pct")
+            if horizon / Response().output_step <= MAX_OUTPUT_ROWS:
+                key = ("response", "output_step")  # the default step would do: the step is the culprit
+            raise Invalid(
+                key,
+                f"gives a reference response of at least {horizon:.3g} s, {rows:.3g} rows at "
+                f"`response.output_step` = {self.response.output_step:g} s; at most {MAX_OUTPUT_ROWS:,} rows "
+                "are written: set `response.t_final` or a larger `response.output_step`",
+            )
+
     def check(self) -> None:
         super().check()
+        self._check_response_budget()
         if not self.tuning.enabled:
             return
         for gain in ("kp", "ki", "kd"):

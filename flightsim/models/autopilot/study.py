@@ -8,7 +8,8 @@ import time
 import numpy as np
 
 from flightsim.analysis import lti
-from flightsim.errors import IntegrationError
+from flightsim.cases import MAX_OUTPUT_ROWS
+from flightsim.errors import CaseError, IntegrationError
 from flightsim.models.autopilot import pid, text
 from flightsim.models.autopilot.equations import closed_loop
 from flightsim.studies import Study
@@ -118,6 +119,13 @@ class Tune:
     def table(self) -> tuple[np.ndarray, dict]:
         step = self.case.response.output_step
         horizon = self.t_final()
+        if horizon / step > MAX_OUTPUT_ROWS:
+            raise CaseError(
+                f"the step response settles only after {horizon:.3g} s, {horizon / step:.3g} rows at "
+                f"`response.output_step` = {step:g} s; at most {MAX_OUTPUT_ROWS:,} rows are written: set "
+                "`response.t_final` or a larger `response.output_step`",
+                key="response.output_step",
+            )
         plant = self.case.plant
 
         def sample(system):
