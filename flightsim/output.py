@@ -7,6 +7,7 @@ result files behind and a reader never sees a half-written one.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -17,6 +18,9 @@ from types import TracebackType
 
 import numpy as np
 
+CSV_CHUNK_ROWS = 20_000
+"""Rows formatted at a time: a 2,000,000-row table is never held as text whole."""
+
 
 def csv_text(columns: Mapping[str, Sequence]) -> str:
     """Columns of equal length as CSV text: a header row, then numbers at full precision.
@@ -24,14 +28,34 @@ def csv_text(columns: Mapping[str, Sequence]) -> str:
     Floats are written with 15 significant digits, booleans as ``true``/``false`` and missing
     values (None or NaN) as empty fields.
     """
+    text = io.StringIO()
+    write_csv_to(text, columns)
+    return text.getvalue()
+
+
+def write_csv_to(handle, columns: Mapping[str, Sequence]) -> None:
+    """Write :func:`csv_text` of ``columns`` to the text ``handle``, :data:`CSV_CHUNK_ROWS` rows at a time."""
     names = list(columns)
-    cells = [[_cell(v) for v in columns[name]] for name in names]
-    lengths = {len(c) for c in cells}
-    if len(lengths) > 1:
-        raise ValueError(f"columns differ in length: {dict(zip(names, map(len, cells), strict=True))}")
-    lines = [",".join(names)]
-    lines += [",".join(row) for row in zip(*cells, strict=True)]
-    return "\n".join(lines) + "\n"
+    lengths = {name: len(columns[name]) for name in names}
+    if len(set(lengths.values())) > 1:
+        raise ValueError(f"columns differ in length: {lengths}")
+    rows = next(iter(lengths.values()), 0)
+    handle.write(",".join(names) + "\n")
+    for start in range(0, rows, CSV_CHUNK_ROWS):
+        cells = [_cells(columns[name][start : start + CSV_CHUNK_ROWS]) for name in names]
+        handle.write("\n".join(map(",".join, zip(*cells, strict=True))) + "\n")
+
+
+def _cells(values: Sequence) -> list[str]:
+    """:func:`_cell` of each value; numpy float, int and bool arrays without a call per value."""
+    if isinstance(values, np.ndarray):
+        if values.dtype.kind == "f":
+            return ["" if v != v else f"{v:.15g}" for v in values.tolist()]
+        if values.dtype.kind == "b":
+            return ["true" if v else "false" for v in values.tolist()]
+        if values.dtype.kind in "iu":
+            return [str(v) for v in values.tolist()]
+    return [_cell(v) for v in values]
 
 
 def _cell(value: object) -> str:
@@ -137,7 +161,9 @@ class Outputs:
         self.write_text(name, json_text(data))
 
     def write_csv(self, name: str, columns: Mapping[str, Sequence]) -> None:
-        self.write_text(name, csv_text(columns))
+        """Stream ``columns`` as CSV (:func:`csv_text`'s format) into the staged file."""
+        with self._stage(name).open("w", encoding="utf-8", newline="") as handle:
+            write_csv_to(handle, columns)
 
     def write_figure(self, name: str, figure: object, dpi: int = 110) -> None:
         """Save a matplotlib Figure as PNG."""

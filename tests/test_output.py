@@ -17,6 +17,28 @@ def test_csv_cells():
     assert text == "t_s,ok,x,n\n0,true,,3\n0.1,false,,4\n"
 
 
+def test_csv_streams_numpy_columns_in_chunks_cell_for_cell(monkeypatch, tmp_path):
+    from flightsim import output
+
+    rng = np.random.default_rng(1)
+    floats = rng.normal(size=11) * 10.0 ** rng.integers(-300, 300, size=11)
+    floats[[2, 7]] = np.nan
+    columns = {
+        "f": floats,
+        "b": np.arange(11) % 3 == 0,
+        "i": np.arange(11, dtype=np.int32) - 5,
+        "o": [None if k % 4 == 0 else k / 3 for k in range(11)],
+    }
+    by_cell = "f,b,i,o\n" + "".join(
+        ",".join(output._cell(columns[name][k]) for name in columns) + "\n" for k in range(11)
+    )
+    monkeypatch.setattr(output, "CSV_CHUNK_ROWS", 4)  # 11 rows: chunks of 4, 4 and 3
+    assert csv_text(columns) == by_cell
+    with Outputs(tmp_path) as out:
+        out.write_csv("t.csv", columns)
+    assert (tmp_path / "t.csv").read_text() == by_cell
+
+
 def test_csv_keeps_full_precision():
     value = 514.4446394137712
     assert float(csv_text({"a": [value]}).splitlines()[1]) == pytest.approx(value, rel=1e-14)

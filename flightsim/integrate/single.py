@@ -35,6 +35,8 @@ from flightsim.integrate.results import (
 )
 
 Rhs = Callable[[float, np.ndarray, object], np.ndarray]
+SAMPLE_CHUNK = 100_000
+"""Output times interpolated at once: memory of a 2,000,000-row grid stays that of its result."""
 
 
 class _NonFinite(Exception):
@@ -264,7 +266,8 @@ def _sample(pieces: list, t: np.ndarray, n_states: int) -> np.ndarray:
     ends = np.array([end for _, end, _ in pieces])
     which = np.minimum(np.searchsorted(ends, t, side="left"), len(pieces) - 1)
     for index, (_, _, dense) in enumerate(pieces):
-        mask = which == index
-        if mask.any():
-            y[:, mask] = dense(t[mask])
+        (at,) = np.nonzero(which == index)
+        for start in range(0, at.size, SAMPLE_CHUNK):  # scipy's interpolant takes ~20 floats a point
+            part = at[start : start + SAMPLE_CHUNK]
+            y[:, part] = dense(t[part])
     return y
