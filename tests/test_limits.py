@@ -131,3 +131,9 @@ def test_a_reference_model_too_fast_for_double_precision_is_a_numerical_failure(
     stderr = clean(cli("tune-pid", "--no-tune", "--no-plots", "--set", "specification.tau_s=1e-6"), 3)
     assert "the Lyapunov solution lost its precision" in stderr
     assert files_under(tmp_path) == []
+
+
+def test_a_tune_over_the_evaluation_budget_is_refused_before_the_run(cli, tmp_path):
+    stderr = clean(cli("tune-pid", "--set", "tuning.starts=100", "--set", "tuning.max_evaluations=100000"), 2)
+    assert "`tuning.max_evaluations` gives up to 10,100,000 closed-loop evaluations over 101 starts" in stderr
+    assert files_under(tmp_path) == []

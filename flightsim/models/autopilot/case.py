@@ -54,6 +54,10 @@ class GainBounds(Record):
     kd: Bound = param(factory=lambda: Bound(0.0, 50.0), unit="s", doc="derivative gain")
 
 
+MAX_TUNING_EVALUATIONS = 100_000
+"""Closed-loop evaluations one tune may take, over all its starts (``tuning.starts + 1`` of them)."""
+
+
 @dataclass(frozen=True)
 class Tuning(Record):
     """How ``tune-pid`` searches for the gains (deterministic for given values)."""
@@ -63,6 +67,15 @@ class Tuning(Record):
     starts: int = param(8, ge=0, le=100, doc="starts besides the controller's gains (Latin hypercube)")
     seed: int = param(0, ge=0, doc="seed of the Latin hypercube of starts")
     max_evaluations: int = param(1000, ge=10, le=100_000, doc="closed-loop evaluations per start")
+
+    def check(self) -> None:
+        total = (self.starts + 1) * self.max_evaluations
+        if self.enabled and total > MAX_TUNING_EVALUATIONS:
+            raise Invalid(
+                "max_evaluations",
+                f"gives up to {total:,} closed-loop evaluations over {self.starts + 1} starts; a tune may "
+                f"take {MAX_TUNING_EVALUATIONS:,} (about a millisecond each)",
+            )
 
 
 @dataclass(frozen=True)
