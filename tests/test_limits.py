@@ -106,10 +106,14 @@ def test_zero_atol_with_a_zero_state_says_why_not_t_nan(cli):
     [
         ("glider", "--set", "parameters.cl=0.5", "--cl", "0.6"),
         ("glider", "--set", "parameters.cl=0.5", "--set", "parameters.cl=0.6"),
+        ("b727", "--initial", "h_ft=1", "--initial", "h_ft=2"),
+        ("b727", "--input", "elevator_rad=0.01", "--input", "elevator_rad=0.02"),
+        ("b727", "--alpha0", "0.1", "--initial", "alpha_rad=0.2"),
     ],
 )
-def test_two_options_for_one_key_are_refused(cli, args):
-    assert "both set `parameters.cl`" in clean(cli(*args), 2)
+def test_two_options_for_one_key_are_refused(cli, tmp_path, args):
+    assert " both set `" in clean(cli(*args), 2)
+    assert files_under(tmp_path) == []
 
 
 @pytest.mark.parametrize(
