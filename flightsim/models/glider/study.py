@@ -95,10 +95,10 @@ def fly_batch(p, initial, settings: Settings, varied, progress=None) -> Flights:
 
 
 def fly_many(
-    p: model.GliderParams, initial: model.GliderInitial, settings: Settings, cl: np.ndarray
+    p: model.GliderParams, initial: model.GliderInitial, settings: Settings, cl: np.ndarray, progress=None
 ) -> Flights:
-    """One flight per CL of ``cl``, as one batch."""
-    return fly_batch(p, initial, settings, {("parameters", "cl"): cl})
+    """One flight per CL of ``cl``, as one batch; ``progress(fraction)`` is told how far it has come."""
+    return fly_batch(p, initial, settings, {("parameters", "cl"): cl}, progress=progress)
 
 
 def results(trajectory: Trajectory, case) -> dict:
@@ -184,7 +184,11 @@ def _parabola_vertex(cl: np.ndarray, x: np.ndarray) -> float:
 
 
 def sweep_cl(
-    p: model.GliderParams, initial: model.GliderInitial, settings: Settings, cl_values: np.ndarray
+    p: model.GliderParams,
+    initial: model.GliderInitial,
+    settings: Settings,
+    cl_values: np.ndarray,
+    progress=None,
 ) -> ClSweep:
     """Fly every CL of ``cl_values``, then refine the best CL and the edges of the reach interval.
 
@@ -198,7 +202,7 @@ def sweep_cl(
     """
     land = p.land_distance_ft
     cl = np.asarray(cl_values, dtype=float)
-    grid = fly_many(p, initial, settings, cl)
+    grid = fly_many(p, initial, settings, cl, progress)  # the long part: a grid of up to 100,000 CLs
     x = grid.x_final_ft
     i = int(np.argmax(x))
     limited = i in (0, cl.size - 1)
@@ -253,14 +257,14 @@ class ClStudy:
 
 def study(case, progress=None) -> Study | None:
     """The CL study for a sweep of CL alone; any other case is the flight study's (None)."""
-    return cl_study(case) if case.is_cl_sweep else None
+    return cl_study(case, progress) if case.is_cl_sweep else None
 
 
-def cl_study(case) -> Study:
+def cl_study(case, progress=None) -> Study:
     """Fly the case's CL grid, refine the best CL and the reach interval, and fly the best CL."""
     p, initial = case.parameters, case.initial
     ((_, axis),) = case.sweep.axes
-    result = sweep_cl(p, initial, case.simulation, np.array(axis.values))
+    result = sweep_cl(p, initial, case.simulation, np.array(axis.values), progress)
     grid = result.grid
     cd = p.cd0 + p.k_induced * result.cl**2
     table = {  # SPEC §2.3's columns first, then the extras

@@ -133,3 +133,14 @@ def test_sweep_reaching_at_its_ends_says_the_grid_limits_it():
     inside = glide.sweep_cl(P, Y0, DEFAULTS, np.array([0.6, 0.9, 1.2]))
     assert inside.cl_reach_min == 0.6 and inside.cl_reach_max == 1.2
     assert inside.reach_limited_by_grid
+
+
+def test_a_cl_sweep_reports_its_progress():
+    from flightsim.cases import default_case
+    from flightsim.studies import study
+
+    case = default_case("glider", {"sweep": ({"cl": {"start": 0.4, "stop": 1.8, "step": 0.05}}, "test")})
+    shares: list[float] = []
+    study(case, progress=shares.append)
+    assert shares, "the CL grid reported no progress"
+    assert all(0.0 <= a <= b <= 1.0 for a, b in itertools.pairwise(shares))
