@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -115,8 +114,8 @@ def run_all(
         for a in args:
             yield run_one(*a)
         return
-    with ProcessPoolExecutor(max_workers=min(jobs, len(args)), mp_context=pool.context()) as executor:
-        yield from executor.map(run_one, *zip(*args, strict=True))
+    with pool.executor(min(jobs, len(args))) as running:  # workers killed if the run stops
+        yield from running.map(run_one, *zip(*args, strict=True))
 
 
 def write_index(out_root: Path, results: Sequence[CaseResult]) -> Path:

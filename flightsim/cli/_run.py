@@ -60,7 +60,7 @@ class Main(click.Group):
 
 
 def _stopped(how: str, code: int) -> None:
-    click.echo(f"\nStopped: {how}; the output folder is as it was before this run.", err=True)
+    click.echo(f"\nStopped: {how}; no file was left half-written.", err=True)
     raise SystemExit(code)
 
 

@@ -15,6 +15,7 @@ ways import what they run, so a batch whose right-hand side or events are define
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import pickle
@@ -86,15 +87,14 @@ def run_chunks(
     Returns ``[(cases, result), ...]``, one pair per chunk, ``cases`` the indices of its cases.
     ``progress(fraction)`` is told the share of cases done as chunks finish.
     """
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import as_completed
 
     n = y0.shape[1]
     count = min(n, workers * CHUNKS_PER_WORKER)
     chunks = [np.arange(i, n, count) for i in range(count)]
-    executor = ProcessPoolExecutor(max_workers=workers, mp_context=context(method), initializer=_worker_setup)
-    try:
+    with executor(workers, method) as running:
         futures = {
-            executor.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1]): k
+            running.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1]): k
             for k, c in enumerate(chunks)
         }
         results, done = {}, 0
@@ -104,11 +104,26 @@ def run_chunks(
             done += chunks[k].size
             if progress is not None:
                 progress(done / n)
-    except BaseException:
-        _stop(executor)
-        raise
-    executor.shutdown()
     return [(chunks[k], results[k]) for k in range(count)]
+
+
+@contextlib.contextmanager
+def executor(workers: int, method: str | None = None):
+    """A process pool of ``workers`` (started by ``method``) that dies with its user.
+
+    On leaving the block normally the pool is shut down as usual; on any exception (Ctrl-C,
+    SIGTERM, a failed chunk, a generator closed early) its queued work is dropped and its
+    workers are killed at once rather than waited for.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context(method), initializer=_worker_setup)
+    try:
+        yield pool
+    except BaseException:
+        _stop(pool)
+        raise
+    pool.shutdown()
 
 
 def _stop(executor) -> None:

@@ -58,7 +58,7 @@ def test_a_signal_stops_the_run_and_its_workers_and_leaves_the_folder(tmp_path, 
     _, stderr = run.communicate(timeout=60)
     assert run.returncode == code
     last = stderr.decode().replace("\r", "\n").strip().splitlines()[-1]
-    assert last == f"Stopped: {how}; the output folder is as it was before this run."
+    assert last == f"Stopped: {how}; no file was left half-written."
     assert "Traceback" not in stderr.decode()
     time.sleep(0.5)
     assert not [pid for pid in workers if _running(pid)]
@@ -93,3 +93,36 @@ def test_a_reader_that_goes_away_does_not_fail_a_good_run(tmp_path):
         close_fds=True,
     )
     assert closed.returncode == 0
+
+
+def test_sigterm_stops_run_jobs_and_its_workers(tmp_path):
+    from tests.conftest import CONFIGS
+
+    out = tmp_path / "out"
+    args = [
+        sys.executable,
+        "-m",
+        "flightsim",
+        "run",
+        str(CONFIGS),
+        "--jobs",
+        "2",
+        "--out",
+        str(out),
+        "--no-plots",
+    ]
+    run = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    workers: list[int] = []
+    deadline = time.monotonic() + 60
+    while len(workers) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+        found = subprocess.run(["pgrep", "-P", str(run.pid)], capture_output=True, text=True).stdout
+        workers = [int(pid) for pid in found.split()]
+    assert workers, "run --jobs 2 started no worker processes"
+    run.send_signal(signal.SIGTERM)
+    _, stderr = run.communicate(timeout=60)
+    assert run.returncode == 143, stderr.decode()[-500:]
+    time.sleep(0.5)
+    assert not [pid for pid in workers if _running(pid)]
+    assert not (out / "index.json").exists()
+    assert [p for p in out.rglob(".*.tmp")] == []  # nothing half-written (finished cases stay)
