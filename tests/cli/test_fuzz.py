@@ -10,6 +10,7 @@ take about a minute.
 from __future__ import annotations
 
 import contextlib
+import math
 import signal
 import traceback
 from pathlib import Path
@@ -59,6 +60,25 @@ NASTY = [
     "99.999",
     "1e6",
 ]
+DATA = [
+    0,
+    -1,
+    1e300,
+    -1e300,
+    5e-324,
+    10**400,
+    math.nan,
+    math.inf,
+    None,
+    True,
+    "",
+    [],
+    {},
+    [1, 2],
+    {"a": 1},
+    "abc",
+]
+"""Values a mutated case file's data takes (the YAML text of most of them is in NASTY)."""
 VALUES = st.one_of(
     st.sampled_from(NASTY), st.floats(allow_nan=False, width=64).map(repr), st.integers().map(str)
 )
@@ -165,24 +185,24 @@ def case_texts(draw) -> str:
     text mutated (bytes inserted, lines dropped or doubled, cut short)."""
     file = draw(st.sampled_from(sorted(CONFIGS.glob("*.yaml"))))
     data = yaml.safe_load(file.read_text())
+    # The bounds go first, so that a file cut short keeps them (a default tune takes 4-12 s),
+    # and are never mutated.
     if data.get("model") == "autopilot":
-        data["tuning"] = {"starts": 0, "max_evaluations": 10}
+        data = {"tuning": {"starts": 0, "max_evaluations": 10}, **data}
     else:
-        data.setdefault("simulation", {})["max_wall_time_s"] = WALL
+        data = {"simulation": {**data.get("simulation", {}), "max_wall_time_s": WALL}, **data}
     for _ in range(draw(st.integers(0, 3))):
-        paths = [(k,) for k in data] + [(k, j) for k, v in data.items() if isinstance(v, dict) for j in v]
+        paths = [(k,) for k in data if k not in ("simulation", "tuning")]
+        paths += [(k, j) for k, v in data.items() if isinstance(v, dict) and k != "tuning" for j in v]
+        paths = [p for p in paths if p != ("simulation", "max_wall_time_s")]
         where = draw(st.sampled_from(paths))
         holder = data if len(where) == 1 else data[where[0]]
         action = draw(st.sampled_from(["replace", "drop", "add"]))
         if action == "replace":
-            holder[where[-1]] = (
-                yaml.safe_load(draw(st.sampled_from(NASTY[:-5])))
-                if draw(st.booleans())
-                else draw(st.floats())
-            )
-        elif action == "drop" and where[-1] not in ("simulation", "tuning"):
+            holder[where[-1]] = draw(st.sampled_from(DATA)) if draw(st.booleans()) else draw(st.floats())
+        elif action == "drop":
             del holder[where[-1]]
-        else:
+        elif holder is not data.get("tuning"):
             holder[draw(st.sampled_from(["extra", "cl", "t_final", "h_ft", "sweep"]))] = draw(st.floats())
     text = _dump(data)
     lines = text.splitlines(keepends=True)
