@@ -52,6 +52,23 @@ def key_values(prefix: str, option: str, example: str):
     return callback
 
 
+class Number(click.ParamType):
+    """A float option whose error echoes at most 60 characters of what was typed."""
+
+    name = "float"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            return value
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{_short(str(value))} is not a valid float.", param, ctx)
+
+
+NUMBER = Number()
+
+
 def _short(text: str, limit: int = 60) -> str:
     """``text`` quoted, cut to ``limit`` characters: an error never echoes a huge input whole."""
     return repr(text) if len(text) <= limit else repr(text[:limit]) + f"... ({len(text):,} characters)"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from flightsim.cli._options import (
+    NUMBER,
     config_option,
     key_values,
     out_option,
@@ -17,14 +18,14 @@ MODEL = "b727"
 
 
 @click.command(MODEL)
-@click.option("--alpha0", type=float, metavar="RAD", help="Initial angle of attack [default: 0, trim].")
+@click.option("--alpha0", type=NUMBER, metavar="RAD", help="Initial angle of attack [default: 0, trim].")
 @click.option(
     "--beta0",
-    type=float,
+    type=NUMBER,
     metavar="RAD",
     help="Initial sideslip [default: 0]. Without --config it runs the source's case (b), over 1500 s.",
 )
-@click.option("--t-final", type=float, metavar="S", help="End time [default: 10 s, the span of case (a)].")
+@click.option("--t-final", type=NUMBER, metavar="S", help="End time [default: 10 s, the span of case (a)].")
 @click.option(
     "--initial",
     "initial",

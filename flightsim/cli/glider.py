@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from flightsim.cli._options import (
+    NUMBER,
     config_option,
     numbers,
     out_option,
@@ -17,7 +18,7 @@ MODEL = "glider"
 
 
 @click.command(MODEL)
-@click.option("--cl", type=float, help="Lift coefficient (one flight) [default: 0.9].")
+@click.option("--cl", type=NUMBER, help="Lift coefficient (one flight) [default: 0.9].")
 @click.option(
     "--sweep-cl",
     callback=numbers(("start", "stop", "step"), ":"),

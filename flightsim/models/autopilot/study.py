@@ -129,7 +129,12 @@ class Tune:
         plant = self.case.plant
 
         def sample(system):
-            return lti.StepResponse(system, lti.uniform(horizon, step)).y
+            with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported just below
+                y = lti.StepResponse(system, lti.uniform(horizon, step)).y
+            if not np.all(np.isfinite(y)):
+                at = float(np.argmin(np.isfinite(y)) * step)
+                raise IntegrationError(f"the step response overflows at t = {at:.6g} s (an unstable loop)")
+            return y
 
         theta_initial = sample(closed_loop(plant, self.initial.gains))
         t = np.arange(theta_initial.size) * step
