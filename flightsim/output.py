@@ -7,31 +7,19 @@ result files behind and a reader never sees a half-written one.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
 import tempfile
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 
 import numpy as np
 
-CSV_BLOCK = 16_384
-"""Rows formatted at a time: a table of a million rows is written without its whole text in memory."""
-
-
-def csv_blocks(columns: Mapping[str, Sequence], block: int = CSV_BLOCK) -> Iterator[str]:
-    """The CSV text of ``columns`` (:func:`csv_text`) in pieces: the header, then ``block`` rows each."""
-    names = list(columns)
-    lengths = {name: len(columns[name]) for name in names}
-    if len(set(lengths.values())) > 1:
-        raise ValueError(f"columns differ in length: {lengths}")
-    yield ",".join(names) + "\n"
-    n = next(iter(lengths.values()), 0)
-    for start in range(0, n, block):
-        cells = [[_cell(v) for v in columns[name][start : start + block]] for name in names]
-        yield "".join(",".join(row) + "\n" for row in zip(*cells, strict=True))
+CSV_CHUNK_ROWS = 20_000
+"""Rows formatted at a time: a 2,000,000-row table is never held as text whole."""
 
 
 def csv_text(columns: Mapping[str, Sequence]) -> str:
@@ -40,9 +28,38 @@ def csv_text(columns: Mapping[str, Sequence]) -> str:
     Floats are written with 15 significant digits, booleans as ``true``/``false`` and missing
     values (None or NaN) as empty fields.
     """
-    return "".join(csv_blocks(columns))
+    text = io.StringIO()
+    write_csv_to(text, columns)
+    return text.getvalue()
 
 
+def write_csv_to(handle, columns: Mapping[str, Sequence]) -> None:
+    """Write :func:`csv_text` of ``columns`` to the text ``handle``, :data:`CSV_CHUNK_ROWS` rows at a time."""
+    names = list(columns)
+    lengths = {name: len(columns[name]) for name in names}
+    if len(set(lengths.values())) > 1:
+        raise ValueError(f"columns differ in length: {lengths}")
+    rows = next(iter(lengths.values()), 0)
+    handle.write(",".join(names) + "\n")
+    for start in range(0, rows, CSV_CHUNK_ROWS):
+        cells = [_cells(columns[name][start : start + CSV_CHUNK_ROWS]) for name in names]
+        handle.write("\n".join(map(",".join, zip(*cells, strict=True))) + "\n")
+
+
+def _cells(values: Sequence) -> list[str]:
+    """:func:`_cell` of each value; numpy float, int and bool arrays without a call per value."""
+    if isinstance(values, np.ndarray):
+        if values.dtype.kind == "f":
+            return ["" if v != v else f"{v:.15g}" for v in values.tolist()]
+        if values.dtype.kind == "b":
+            return ["true" if v else "false" for v in values.tolist()]
+        if values.dtype.kind in "iu":
+            return [str(v) for v in values.tolist()]
+    return [_cell(v) for v in values]
+
+
+PARQUET_GROUP_ROWS = 131_072
+"""Rows of one Parquet row group."""
 PARQUET_MIN_ROWS = 100_000
 """A per-case table of this many rows or more is written as Parquet when pyarrow is installed."""
 
@@ -166,10 +183,9 @@ class Outputs:
         self.write_text(name, json_text(data))
 
     def write_csv(self, name: str, columns: Mapping[str, Sequence]) -> None:
-        """Write ``columns`` as CSV, block by block (:func:`csv_blocks`)."""
-        with open(self._stage(name), "w", encoding="utf-8", newline="") as handle:
-            for text in csv_blocks(columns):
-                handle.write(text)
+        """Stream ``columns`` as CSV (:func:`csv_text`'s format) into the staged file."""
+        with self._stage(name).open("w", encoding="utf-8", newline="") as handle:
+            write_csv_to(handle, columns)
 
     def write_table(self, name: str, columns: Mapping[str, Sequence]) -> str:
         """Write ``columns`` as CSV, or as Parquet if long (:func:`table_name`); returns the file's name."""
@@ -182,12 +198,12 @@ class Outputs:
         return chosen
 
     def write_parquet(self, name: str, columns: Mapping[str, Sequence]) -> None:
-        """Write ``columns`` as a Parquet file, one row group of :data:`CSV_BLOCK` x 8 rows at a time."""
+        """Write ``columns`` as a Parquet file, one row group of :data:`PARQUET_GROUP_ROWS` rows at a time."""
         import pyarrow
 
         arrays = {key: np.asarray(values) for key, values in columns.items()}
         n = len(next(iter(arrays.values()), ()))
-        block = 8 * CSV_BLOCK
+        block = PARQUET_GROUP_ROWS
         schema = pyarrow.table({key: a[:0] for key, a in arrays.items()}).schema
         with _pyarrow().ParquetWriter(self._stage(name), schema) as writer:
             for start in range(0, n, block):

@@ -11,7 +11,6 @@ from __future__ import annotations
 import fnmatch
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -224,15 +223,12 @@ def run_all(
             tick = None if progress is None else _share(progress, label, i, n)
             yield run_one(*a, progress=tick, rendering=rendering)
         return
-    executor = ProcessPoolExecutor(max_workers=min(jobs, n), mp_context=pool.context())
-    try:
-        futures = [executor.submit(run_one, *a, rendering=rendering) for a in args]
+    with pool.executor(min(jobs, n)) as running:  # workers killed if the run stops or is closed early
+        futures = [running.submit(run_one, *a, rendering=rendering) for a in args]
         for i, future in enumerate(futures):
             if progress is not None:
                 progress(f"{i} of {n} cases done", i / n)
             yield future.result()
-    finally:
-        executor.shutdown(wait=True, cancel_futures=True)
 
 
 def _share(progress: Progress, label: str, i: int, n: int):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import math
 
@@ -15,6 +16,28 @@ from tests.conftest import files_under
 def test_csv_cells():
     text = csv_text({"t_s": [0.0, 0.1], "ok": [True, False], "x": [None, math.nan], "n": [np.int64(3), 4]})
     assert text == "t_s,ok,x,n\n0,true,,3\n0.1,false,,4\n"
+
+
+def test_csv_streams_numpy_columns_in_chunks_cell_for_cell(monkeypatch, tmp_path):
+    from flightsim import output
+
+    rng = np.random.default_rng(1)
+    floats = rng.normal(size=11) * 10.0 ** rng.integers(-300, 300, size=11)
+    floats[[2, 7]] = np.nan
+    columns = {
+        "f": floats,
+        "b": np.arange(11) % 3 == 0,
+        "i": np.arange(11, dtype=np.int32) - 5,
+        "o": [None if k % 4 == 0 else k / 3 for k in range(11)],
+    }
+    by_cell = "f,b,i,o\n" + "".join(
+        ",".join(output._cell(columns[name][k]) for name in columns) + "\n" for k in range(11)
+    )
+    monkeypatch.setattr(output, "CSV_CHUNK_ROWS", 4)  # 11 rows: chunks of 4, 4 and 3
+    assert csv_text(columns) == by_cell
+    with Outputs(tmp_path) as out:
+        out.write_csv("t.csv", columns)
+    assert (tmp_path / "t.csv").read_text() == by_cell
 
 
 def test_csv_keeps_full_precision():
@@ -81,9 +104,11 @@ def test_a_long_table_is_written_block_by_block_as_the_same_text(tmp_path, monke
 
     columns = {"i": np.arange(1000), "x": np.linspace(0, 1, 1000), "ok": np.arange(1000) % 3 == 0}
     whole = csv_text(columns)
-    parts = list(output.csv_blocks(columns, block=64))
-    assert len(parts) == 1 + 16 and "".join(parts) == whole
-    monkeypatch.setattr(output, "CSV_BLOCK", 7)
+    monkeypatch.setattr(output, "CSV_CHUNK_ROWS", 64)
+    handle = io.StringIO()
+    output.write_csv_to(handle, columns)
+    assert handle.getvalue() == whole
+    monkeypatch.setattr(output, "CSV_CHUNK_ROWS", 7)
     with Outputs(tmp_path / "o") as out:
         out.write_csv("t.csv", columns)
     assert (tmp_path / "o" / "t.csv").read_text() == whole
@@ -96,7 +121,7 @@ def test_a_long_per_case_table_is_parquet_when_pyarrow_is_installed(tmp_path, mo
     from flightsim import output
 
     monkeypatch.setattr(output, "PARQUET_MIN_ROWS", 300)
-    monkeypatch.setattr(output, "CSV_BLOCK", 16)  # several row groups
+    monkeypatch.setattr(output, "PARQUET_GROUP_ROWS", 128)  # several row groups
     case = {
         "model": "glider",
         "initial": {"h_ft": 40.0},

@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 
 from flightsim.cli._options import cluster_options, figure_options, plots_option
-from flightsim.cli._run import EXIT_BAD_INPUT, cluster, fail, reports_errors
+from flightsim.cli._run import EXIT_BAD_INPUT, cluster, fail, reports_errors, say
 
 
 @click.command("run")
@@ -106,7 +106,7 @@ def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity, rendering) -> li
 
 def _print(result, verbosity: int) -> None:
     if verbosity >= 0 or result.status not in ("passed", "skipped"):
-        click.echo(result.summary_line())
+        say(result.summary_line())
     if verbosity > 0:
         for check in result.checks:
             click.echo(
@@ -133,7 +133,7 @@ def _finish(suite, results, skipped_files, out: Path, junit: Path | None) -> int
             github.append_summary(Path(os.environ["GITHUB_STEP_SUMMARY"]), data)
     others = [f"{data[f'n_{s}']} {word}" for s, word in _TALLY if data[f"n_{s}"]]
     tally = ", ".join([f"{data['n_passed']}/{data['n_cases']} cases passed", *others])
-    click.echo(f"{tally}; {', '.join(written)}")
+    say(f"{tally}; {', '.join(written)}")
     return data["exit_code"]
 
 
