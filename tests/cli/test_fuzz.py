@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 import yaml
 from click.testing import CliRunner
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, Phase, event, given, settings
 from hypothesis import strategies as st
 
 from flightsim import cases
@@ -223,10 +223,15 @@ def case_texts(draw) -> str:
     return "".join(lines)
 
 
+# The same examples every CI run (derandomize): a red build then means a change broke a promise,
+# not that a new seed found an old gap (set derandomize=False to search further). No
+# shrinking: a failing example is reported as generated, instead of minutes spent re-running
+# slow variants of it.
 FUZZ = settings(
     max_examples=150,
     deadline=None,
-    derandomize=False,
+    derandomize=True,
+    phases=(Phase.explicit, Phase.reuse, Phase.generate),
     suppress_health_check=[
         HealthCheck.too_slow,
         HealthCheck.function_scoped_fixture,
