@@ -31,6 +31,10 @@ PARALLEL_MIN_CASES = 2000
 MAX_WORKERS = 4
 CHUNKS_PER_WORKER = 4
 """Chunks per worker: finer chunks report progress more often and even out the load."""
+MIN_CHUNK_CASES = 4096
+"""Fewest cases a chunk is cut to (one chunk a worker below that): the batch's Python overhead per
+step is shared by its cases, so 10,000 cases in 8 chunks cost twice what they cost in 2
+(measured with benchmarks/bench_batch.py on 2026-12-16)."""
 
 
 def default_workers(n: int) -> int:
@@ -90,7 +94,7 @@ def run_chunks(
     from concurrent.futures import as_completed
 
     n = y0.shape[1]
-    count = min(n, workers * CHUNKS_PER_WORKER)
+    count = max(min(n, workers), min(workers * CHUNKS_PER_WORKER, n // MIN_CHUNK_CASES))
     chunks = [np.arange(i, n, count) for i in range(count)]
     with executor(workers, method) as running:
         futures = {
