@@ -356,7 +356,13 @@ def figures(case, study) -> dict:
     model = models.get(case.model)
     if model.figures is None:
         return {"states_vs_time.png": lambda: flight_figure(model, case, study.data)}
-    return model.figures(case, study)
+    draw = model.figures
+    if isinstance(draw, str):  # "module:function", imported when a run draws (matplotlib is heavy)
+        import importlib
+
+        module, _, name = draw.partition(":")
+        draw = getattr(importlib.import_module(module), name)
+    return draw(case, study)
 
 
 def flight_figure(model, case, run) -> Figure:

@@ -152,8 +152,10 @@ class Model:
         ``words(case, study) -> (answer, line)``: the answer in sentences and in one line,
         rendered from a study's result (:class:`flightsim.studies.Study`). By default a
         flight is worded by its final state (:func:`flightsim.text.flight`).
-    figures : callable, optional
-        ``figures(case, study) -> {file name: callable returning a matplotlib Figure}``. By
+    figures : callable or str, optional
+        ``figures(case, study) -> {file name: callable returning a matplotlib Figure}``, or
+        ``"module:function"`` naming it, imported only when a run draws (so that loading the
+        model, for ``flightsim check``, imports no matplotlib). By
         default a flight is drawn as its states against time, a panel per unit
         (:func:`flightsim.plots.flight_figure`).
     ode : Ode, optional
@@ -186,7 +188,7 @@ class Model:
     title: str
     case: type
     words: Callable | None = None
-    figures: Callable | None = None
+    figures: Callable | str | None = None
     ode: Ode | None = None
     study: Callable | None = None
     flags: Mapping[str, Mapping[str, Callable]] = field(default_factory=dict)

@@ -10,20 +10,12 @@ from flightsim.models import Model
 from flightsim.models.autopilot import study, text
 from flightsim.models.autopilot.case import AutopilotCase
 
-
-def _figures(case, found):
-    """Its figures; matplotlib is imported when a run draws, not when the model loads (`check`)."""
-    from flightsim.models.autopilot import figures
-
-    return figures.figures(case, found)
-
-
 MODEL = Model(
     name="autopilot",
     title="pitch autopilot",
     case=AutopilotCase,
     words=text.words,
-    figures=_figures,
+    figures="flightsim.models.autopilot.figures:figures",
     study=study.study,
     result_paths=study.result_paths,
     flags={

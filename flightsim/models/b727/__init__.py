@@ -10,20 +10,12 @@ from flightsim.models import Model, Ode
 from flightsim.models.b727 import equations, study, text
 from flightsim.models.b727.case import B727Case
 
-
-def _figures(case, found):
-    """Its figures; matplotlib is imported when a run draws, not when the model loads (`check`)."""
-    from flightsim.models.b727 import figures
-
-    return figures.figures(case, found)
-
-
 MODEL = Model(
     name="b727",
     title="Boeing 727",
     case=B727Case,
     words=text.words,
-    figures=_figures,
+    figures="flightsim.models.b727.figures:figures",
     study=study.study,
     result_paths=study.own_result_paths,
     linearize=study.linearize,

@@ -9,20 +9,12 @@ from flightsim.models import Model, Ode
 from flightsim.models.glider import equations, study, text
 from flightsim.models.glider.case import GliderCase
 
-
-def _figures(case, found):
-    """Its figures; matplotlib is imported when a run draws, not when the model loads (`check`)."""
-    from flightsim.models.glider import figures
-
-    return figures.figures(case, found)
-
-
 MODEL = Model(
     name="glider",
     title="glider",
     case=GliderCase,
     words=text.words,
-    figures=_figures,
+    figures="flightsim.models.glider.figures:figures",
     study=study.study,
     result_paths=study.own_result_paths,
     flags={
