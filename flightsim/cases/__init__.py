@@ -58,6 +58,7 @@ MAX_OUTPUT_ROWS = 2_000_000
 """Rows a timeseries may have."""
 
 Method = Literal["RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"]
+Kernel = Literal["numpy", "compiled"]
 
 
 class Override(NamedTuple):
@@ -88,8 +89,23 @@ class Simulation(Record):
     max_wall_time_s: float = param(
         MAX_WALL_TIME_S, gt=0.0, unit="s", doc="wall-clock time one case may take; over it, exit 3"
     )
+    kernel: Kernel = param(
+        "numpy",
+        doc='how sweeps and dispersions run: numpy batch, or compiled (pip install "flightsim[fast]")',
+    )
 
     def check(self) -> None:
+        if self.kernel == "compiled":
+            import importlib.util
+
+            if self.method != "RK45":
+                raise Invalid(
+                    "kernel", f"is compiled, which runs RK45 only, but `simulation.method` is {self.method}"
+                )
+            if importlib.util.find_spec("numba") is None:
+                raise Invalid(
+                    "kernel", 'is compiled, which needs numba (not installed): pip install "flightsim[fast]"'
+                )
         if self.rtol < 1e-13:
             raise Invalid("rtol", f"must be >= 1e-13 (100 machine epsilons), got {self.rtol:g}")
         if self.max_step is not None and self.t_final / self.max_step > MAX_STEPS:

@@ -327,6 +327,20 @@ class FlightCase:
 
         return tuple(f"final_{s.column}" for s in models.get(self.model).ode.states)
 
+    def check_kernel(self) -> None:
+        """``simulation.kernel: compiled`` needs a model with a compiled kernel and no inputs."""
+        if getattr(self.simulation, "kernel", "numpy") != "compiled":
+            return
+        from flightsim import models
+
+        if models.get(self.model).ode.kernel is None:
+            raise Invalid(
+                ("simulation", "kernel"), f"is compiled, but the {self.model} model has no compiled kernel"
+            )
+        if getattr(self, "inputs", None) is not None:
+            raise Invalid(("simulation", "kernel"), "is compiled, which runs cases without `inputs`")
+
     def check(self) -> None:
         super().check()
         self.check_ensembles()
+        self.check_kernel()

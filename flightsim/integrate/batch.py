@@ -56,6 +56,7 @@ def simulate_batch(
     breakpoints: Sequence[float] | np.ndarray = (),
     workers: int | None = None,
     progress: Progress | None = None,
+    kernel: str | None = None,
 ) -> BatchTrajectory:
     """Integrate many cases of one model at once, each with its own steps and events.
 
@@ -83,6 +84,9 @@ def simulate_batch(
         :func:`flightsim.integrate.distributed.cluster`; the result does not depend on it.
     progress : callable, optional
         ``progress(fraction)``, called now and then with the share of the batch done.
+    kernel : str, optional
+        The module of a model's scalar equations: the cases then run one by one through the
+        compiled kernel (:mod:`flightsim.integrate.compiled`, numba), not the numpy batch RK45.
 
     Returns
     -------
@@ -97,14 +101,18 @@ def simulate_batch(
     ends = np.broadcast_to(np.asarray(settings.t_final if t_final is None else t_final, dtype=float), (n,))
     stops = _stops(breakpoints, t0, ends)
     started = time.perf_counter()
-    job = Chunk(rhs, settings, tuple(names), tuple(events), t0)
+    job = Chunk(rhs, settings, tuple(names), tuple(events), t0, kernel)
     remote = EXECUTOR.get() if workers is None and n >= pool.PARALLEL_MIN_CASES else None
     workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
     if remote is not None or (workers > 1 and pool.shippable(job, params)):
         run = remote or functools.partial(pool.run_chunks, workers=workers)
         parts = run(job, y0, params, ends, stops, progress=progress)
         return merged(parts, names, settings, time.perf_counter() - started)
-    if settings.method == "RK45":
+    if kernel is not None:
+        from flightsim.integrate import compiled
+
+        out = compiled.run(kernel, y0, params, settings, events, t0, stops, ends, progress)
+    elif settings.method == "RK45":
         out = _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress)
     else:
         out = _one_by_one(rhs, y0, params, settings, names, events, t0, stops)
@@ -217,6 +225,7 @@ class Chunk:
     names: tuple[str, ...]
     events: tuple[Event, ...]
     t0: float
+    kernel: str | None = None
 
     def __call__(self, y0, params, ends, breakpoints) -> BatchTrajectory:
         return simulate_batch(
@@ -230,6 +239,7 @@ class Chunk:
             t_final=ends,
             breakpoints=breakpoints,
             workers=1,
+            kernel=self.kernel,
         )
 
 

@@ -116,6 +116,11 @@ class Ode:
         ``limits(case) -> {result: (value, text)}``: the value a per-case result is judged
         against (a distance to reach), drawn on the figures of sweeps (a line, or the contour
         of a heat map) and dispersions.
+    kernel : str, optional
+        The module of the model's equations for the compiled kernel (``simulation.kernel:
+        compiled``), imported only then: ``rhs(t, y, p, dydt)``, ``events(t, y, p, g)`` and
+        ``EVENTS``, scalar code numba compiles (:mod:`flightsim.integrate.compiled` says how).
+        A model without one runs its sweeps and dispersions through the numpy batch only.
     """
 
     states: tuple[State, ...]
@@ -130,6 +135,7 @@ class Ode:
     result_paths: Callable | None = None
     batch_result_kinds: Mapping[str, type] | None = None
     limits: Callable | None = None
+    kernel: str | None = None
 
     @property
     def columns(self) -> tuple[str, ...]:

@@ -158,6 +158,7 @@ def fly_batch(
     y0 = initial_state(ode, p, cases.record("initial", initial))
     y0 = np.array(np.broadcast_to(y0.reshape(len(ode.states), -1), (len(ode.states), cases.n)))
     problem = _problem(ode, p, inputs)
+    compiled = getattr(settings, "kernel", "numpy") == "compiled"
     batch = simulate_batch(
         problem.pop("rhs"),
         y0,
@@ -165,6 +166,7 @@ def fly_batch(
         settings,
         names=ode.columns,
         progress=progress,
+        kernel=ode.kernel if compiled else None,
         **problem,
     )
     batch.raise_failures(lambda i: f"{cases.label(i)} failed")

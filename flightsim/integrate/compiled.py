@@ -1,0 +1,225 @@
+"""The compiled kernel (``pip install "flightsim[fast]"``): scipy's RK45 in numba, a case at a time.
+
+A batch whose case says ``simulation.kernel: compiled`` runs here instead of through the numpy
+batch stepper (:mod:`flightsim.integrate.rk45`), one case per iteration of a compiled loop. Each
+case follows its own ``solve_ivp(method="RK45")`` run rule for rule: the same Dormand-Prince
+tableau (read from ``scipy.integrate.RK45``), initial step (``select_initial_step``), step-size
+controller and RMS error norm (``RK45._step_impl``), the same event rules (``find_active_events``
+and ``handle_events``) and each root found by Brent's method (scipy's ``brentq``, transcribed
+with its ``xtol = rtol = 4 eps``) on the same dense output (``RkDenseOutput``). Its arithmetic
+differs only in the order of a few sums (scipy's go through BLAS), so it takes the same steps to
+rounding: ``tests/integrate/test_compiled.py`` holds it to that. docs/numerics.md says why the
+numpy path stays the default.
+
+A model takes part by naming, in its ``Ode.kernel``, a module of scalar functions numba can
+compile (``rhs(t, y, p, dydt)``, ``events(t, y, p, g)`` and ``EVENTS``, the names of the events
+in order; ``p`` is the case's parameters as floats in the order of its record's fields). numba
+is imported the first time a kernel is used; its compilation is cached on disk (``cache=True``),
+keyed by the model's module and the hash of its source, so a second run pays no compile time.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib
+import importlib.util
+import inspect
+import math
+import time
+import types
+
+import numpy as np
+
+from flightsim.integrate import _kernel
+from flightsim.integrate.results import LARGE, MAX_EVALUATIONS, MAX_WALL_TIME_S
+from flightsim.integrate.rk45 import Outcomes
+
+INSTALL = 'pip install "flightsim[fast]"'
+"""What installs the compiled kernel's one dependency, numba."""
+BLOCK = 256
+"""Cases per compiled call: between two calls progress is told and the wall clock is checked."""
+
+WHY = {
+    _kernel.START: "the derivative is not finite at the initial state",
+    _kernel.NON_FINITE: "the state or its derivative became non-finite",
+    _kernel.OVERFLOW: f"the state or its derivative grew beyond {LARGE:.0e} (overflow)",
+    _kernel.COLLAPSED: "the step size collapsed (stiff or singular?)",
+    _kernel.EVALUATIONS: f"took more than {MAX_EVALUATIONS:,} evaluations",
+}
+"""The failure codes of :mod:`flightsim.integrate._kernel`, worded as the numpy batch words them."""
+
+
+def available() -> bool:
+    """Whether numba is installed (without importing it)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+@functools.cache
+def kernel(module: str):
+    """The compiled functions of the model ``module`` (a namespace: ``cases``, ``fly``).
+
+    The functions of :mod:`flightsim.integrate._kernel` are rebuilt around the model's ``rhs``
+    and ``events`` (as their globals) and compiled under names of their own, so that each
+    model's machine code is cached apart and an edit of the model's source compiles afresh.
+    """
+    try:
+        import numba
+    except ImportError as err:
+        raise ImportError(f"the compiled kernel needs numba: {INSTALL}") from err
+    model = importlib.import_module(module)
+    source = inspect.getsource(model).encode()
+    tag = module.replace(".", "_") + "_" + hashlib.sha256(source).hexdigest()[:16]
+    space = dict(vars(_kernel))
+    space["fma"] = _fma(numba)
+    inline = numba.njit(
+        cache=True, inline="always", error_model="numpy"
+    )  # calls between compiled functions cost
+    space["rhs"] = inline(model.rhs)
+    space["events"] = inline(getattr(model, "events", _kernel.no_events))
+    for name in _kernel.COMPILED:
+        plain = getattr(_kernel, name)
+        function = types.FunctionType(plain.__code__, space, name, plain.__defaults__)
+        function.__qualname__ = f"{name}__{tag}"
+        space[name] = (inline if name in _kernel.INLINED else numba.njit(cache=True, error_model="numpy"))(
+            function
+        )
+    return types.SimpleNamespace(
+        cases=space["run_cases"], fly=space["fly"], events=tuple(getattr(model, "EVENTS", ()))
+    )
+
+
+def _fma(numba):
+    """``fma(a, b, c)`` for compiled code: LLVM's fused multiply-add of three floats."""
+    import numba.extending
+
+    f64 = numba.types.float64
+
+    @numba.extending.intrinsic
+    def fma(typingctx, a, b, c):
+        def codegen(context, builder, signature, args):
+            values = [context.cast(builder, v, t, f64) for v, t in zip(args, signature.args, strict=True)]
+            return builder.fma(*values)
+
+        return f64(f64, f64, f64), codegen
+
+    return fma
+
+
+def parameter_matrix(params, n_cases: int) -> np.ndarray:
+    """``params`` (a record of floats, each a number or one per case) as ``(n_cases, n_fields)``."""
+    import dataclasses
+
+    columns = []
+    for field in dataclasses.fields(params):
+        value = getattr(params, field.name)
+        if isinstance(value, bool) or not isinstance(value, float | int | np.ndarray):
+            raise TypeError(f"parameter `{field.name}` is not a number: the compiled kernel takes floats")
+        columns.append(np.broadcast_to(np.asarray(value, dtype=float), (n_cases,)))
+    return np.ascontiguousarray(np.stack(columns, axis=1)) if columns else np.zeros((n_cases, 0))
+
+
+def _prepare(module: str, events, stops: np.ndarray, ends: np.ndarray):
+    if (stops[:, :-1] < ends[:, None]).any():
+        raise ValueError("the compiled kernel does not restart at switching times; use the numpy kernel")
+    compiled = kernel(module)
+    names = tuple(e.name for e in events)
+    if compiled.events != names:
+        raise ValueError(f"{module}.EVENTS is {compiled.events}, but the model's events are {names}")
+    direction = np.array([float(e.direction) for e in events], dtype=float)
+    terminal = np.array([bool(e.terminal) for e in events], dtype=np.bool_)
+    return compiled, direction, terminal
+
+
+def run(module: str, y0, params, settings, events, t0: float, stops, ends, progress=None) -> Outcomes:
+    """The cases of a batch through the compiled kernel of ``module``, as the batch's Outcomes.
+
+    Arguments as :func:`flightsim.integrate.batch._rk45` takes them; ``stops`` may hold no
+    switching time before a case's end (inputs restart the solver: the numpy path does that).
+    """
+    compiled, direction, terminal = _prepare(module, events, stops, ends)
+    n_states, n = y0.shape
+    p = parameter_matrix(params, n)
+    y = np.ascontiguousarray(y0.T)
+    out = Outcomes(n_states, n, events)
+    rtol, atol, max_step = float(settings.rtol), float(settings.atol), float(settings.max_step or math.inf)
+    limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
+    deadline = time.perf_counter() + limit
+    for start in range(0, n, BLOCK):
+        part = slice(start, min(start + BLOCK, n))
+        if time.perf_counter() > deadline:
+            for i in range(start, n):
+                out.status[i] = -1
+                out.messages[i] = (
+                    f"the integration failed at t = {t0:.6g} s: ran longer than {limit:g} s of wall "
+                    "time (simulation.max_wall_time_s)."
+                )
+            break
+        status, code, t_end, final, nfev, n_steps, hits, count = compiled.cases(
+            y[part],
+            p[part],
+            float(t0),
+            ends[part],
+            rtol,
+            atol,
+            max_step,
+            direction,
+            terminal,
+            MAX_EVALUATIONS,
+        )
+        out.status[part], out.nfev[part], out.n_steps[part] = status, nfev, n_steps
+        done = status >= 0
+        out.t_end[part] = np.where(done, t_end, np.nan)
+        out.final[:, part] = np.where(done, final.T, np.nan)
+        for i in np.flatnonzero(~done):
+            why = WHY[int(code[i])]
+            out.messages[start + i] = f"the integration failed at t = {t_end[i]:.6g} s: {why}."
+        _gather(out, events, hits[:count], start)
+        if progress is not None:
+            progress(part.stop / n)
+    return out
+
+
+def _gather(out: Outcomes, events, hits: np.ndarray, start: int) -> None:
+    """Hits of a compiled call (rows ``case, event, t, y...``) into the Outcomes' per-event lists."""
+    for k, event in enumerate(events):
+        rows = hits[hits[:, 1] == k]
+        if rows.size:
+            out.hits[event.name].append(
+                (start + rows[:, 0].astype(int), rows[:, 2].copy(), rows[:, 3:].T.copy())
+            )
+
+
+def accepted_steps(module: str, y0, params, settings, events, t0: float = 0.0, capacity: int = 100_000):
+    """One case through the kernel, keeping the time of every accepted step (for tests).
+
+    Returns ``(status, t_end, final, nfev, times)``: ``times`` as ``solve_ivp``'s ``t`` without
+    its first entry (a terminal event's step ends at the event).
+    """
+    compiled, direction, terminal = _prepare(
+        module, events, np.full((1, 1), settings.t_final), np.array([settings.t_final])
+    )
+    p = parameter_matrix(params, 1)[0]
+    times = np.full(capacity, np.nan)
+    y_out = np.empty(len(y0))
+    hits = np.empty((4, 3 + len(y0)))
+    status, _, t_end, nfev, n_steps, hits, count = compiled.fly(
+        0,
+        np.asarray(y0, dtype=float),
+        p,
+        float(t0),
+        float(settings.t_final),
+        float(settings.rtol),
+        float(settings.atol),
+        float(settings.max_step or math.inf),
+        direction,
+        terminal,
+        MAX_EVALUATIONS,
+        y_out,
+        times,
+        hits,
+        0,
+    )
+    if status == 1:
+        times[min(n_steps, capacity) - 1] = t_end
+    return status, t_end, y_out, nfev, times[: min(n_steps, capacity)], hits[:count]

@@ -1,0 +1,85 @@
+"""``simulation.kernel``: the compiled kernel chosen from a case file or ``--set``, and refused cleanly.
+
+The answer of a glider CL sweep and of a dispersion through the compiled kernel agrees with the
+numpy batch's; a case asking for it where it cannot run (no numba, another method, a model
+without a kernel) exits 2 naming the key, and writes nothing.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+
+import numpy as np
+import pytest
+
+COMPILED = "simulation.kernel=compiled"
+
+
+def results(tmp_path, name):
+    return json.loads((tmp_path / "out" / name / "summary.json").read_text())
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("glider", "--sweep-cl", "0.4:1.6:0.05", "--no-plots"),
+        (
+            "glider",
+            "--no-plots",
+            "--set",
+            "dispersion={n: 500, seed: 7, cl: {dist: normal, mean: 0.9, std: 0.1}}",
+        ),
+    ],
+    ids=["sweep", "dispersion"],
+)
+def test_the_compiled_kernel_gives_the_numpy_batchs_answer(cli, tmp_path, args):
+    pytest.importorskip("numba", reason='the compiled kernel needs numba: pip install "flightsim[fast]"')
+    assert cli(*args, "--out", "out/numpy").exit_code == 0
+    result = cli(*args, "--out", "out/compiled", "--set", COMPILED)
+    assert result.exit_code == 0, result.output
+    ours, theirs = results(tmp_path, "compiled"), results(tmp_path, "numpy")
+    assert ours["case"]["simulation"]["kernel"] == "compiled"
+    assert theirs["case"]["simulation"]["kernel"] == "numpy"
+    for key, value in theirs["results"].items():
+        if isinstance(value, float):
+            assert ours["results"][key] == pytest.approx(value, rel=1e-8, abs=1e-9), key
+        elif not isinstance(value, dict):
+            assert ours["results"][key] == value, key
+    if "dispersion" in args[-1]:
+        table = np.genfromtxt(tmp_path / "out" / "compiled" / "dispersion.csv", delimiter=",", names=True)
+        again = np.genfromtxt(tmp_path / "out" / "numpy" / "dispersion.csv", delimiter=",", names=True)
+        np.testing.assert_allclose(table["x_touchdown_ft"], again["x_touchdown_ft"], rtol=1e-8)
+
+
+def test_without_numba_the_compiled_kernel_is_refused_with_the_install_command(cli, tmp_path, monkeypatch):
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "numba" else real(name, *a)
+    )
+    result = cli("glider", "--sweep-cl", "0.4:1.6:0.05", "--set", COMPILED)
+    assert result.exit_code == 2
+    assert result.stderr.strip() == (
+        "Error: option --set simulation.kernel: `simulation.kernel` is compiled, which needs numba "
+        '(not installed): pip install "flightsim[fast]".'
+    )
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "why"),
+    [
+        (
+            ("glider", "--set", "simulation.method=RK23", "--set", COMPILED),
+            "is compiled, which runs RK45 only, but `simulation.method` is RK23",
+        ),
+        (("b727", "--set", COMPILED), "is compiled, but the b727 model has no compiled kernel"),
+        (("glider", "--set", "simulation.kernel=numba"), "must be one of 'numpy', 'compiled'"),
+    ],
+    ids=["method", "model", "value"],
+)
+def test_a_kernel_that_cannot_run_exits_2_naming_the_key(cli, tmp_path, args, why):
+    result = cli(*args)
+    assert result.exit_code == 2
+    assert "simulation.kernel" in result.stderr and why in result.stderr, result.stderr
+    assert not (tmp_path / "out").exists()

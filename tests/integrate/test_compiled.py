@@ -1,0 +1,198 @@
+"""The compiled kernel (``simulation.kernel: compiled``): every case takes its own solve_ivp run's steps.
+
+The contract (docs/numerics.md): the same number of accepted steps as the case's own
+``solve_ivp(method="RK45")`` run, step times equal to within 1e-12 of t_final, event times and
+the final state to within 1e-10 relative. Checked on the glider (the model the benchmarks
+use) and on an oscillator whose non-terminal event fires many times a run; then the batch
+front door, the worker processes, failures, and the cache that spares a second run the
+compilation. Skipped without numba (``pip install "flightsim[fast]"``; the test extra has it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from flightsim import models
+from flightsim.integrate import Event, Settings, per_case, simulate_batch
+from flightsim.models.glider import equations as glider
+from flightsim.studies import flight
+from tests.conftest import ROOT
+
+numba = pytest.importorskip("numba", reason='the compiled kernel needs numba: pip install "flightsim[fast]"')
+
+from flightsim.integrate import compiled  # noqa: E402  (after the skip: it is numba's)
+
+GLIDER = "flightsim.models.glider.kernel"
+OSCILLATOR = "tests.integrate.kernel_models"
+SETTINGS = Settings(3600.0, 0.1, rtol=1e-8, atol=1e-8)
+
+
+def glider_events():
+    return flight.events(models.get("glider").ode)
+
+
+def reference(rhs, events, y0, p, settings):
+    """The case's own solve_ivp run, scipy's way (what flightsim.integrate.simulate calls)."""
+    scipy_events = []
+    for event in events:
+        function = lambda t, y, e=event: e.function(t, y, p)  # noqa: E731
+        function.terminal, function.direction = event.terminal, event.direction
+        scipy_events.append(function)
+    return solve_ivp(
+        lambda t, y: rhs(t, y, p),
+        (0.0, settings.t_final),
+        y0,
+        rtol=settings.rtol,
+        atol=settings.atol,
+        events=scipy_events,
+    )
+
+
+def assert_same_steps(module, rhs, events, y0, p, settings):
+    sol = reference(rhs, events, y0, p, settings)
+    status, _, final, nfev, times, hits = compiled.accepted_steps(module, y0, p, settings, events)
+    assert status == sol.status
+    assert times.size == sol.t.size - 1, "a different number of accepted steps"
+    assert np.max(np.abs(times - sol.t[1:])) <= 1e-12 * settings.t_final
+    assert nfev == sol.nfev
+    np.testing.assert_allclose(final, sol.y[:, -1], rtol=1e-10, atol=1e-10 * np.abs(sol.y[:, -1]).max())
+    for k, t_events in enumerate(sol.t_events):
+        mine = hits[hits[:, 1] == k]
+        assert mine.shape[0] == t_events.size
+        np.testing.assert_allclose(mine[:, 2], t_events, rtol=1e-10)
+        if t_events.size:
+            np.testing.assert_allclose(
+                mine[:, 3:], sol.y_events[k], rtol=1e-10, atol=1e-10 * np.abs(y0).max()
+            )
+
+
+@pytest.mark.parametrize("cl", np.random.default_rng(12).uniform(0.3, 1.8, 12))
+def test_every_glider_case_takes_the_steps_of_its_own_solve_ivp_run(cl):
+    p = dataclasses.replace(glider.GliderParams(), cl=float(cl))
+    assert_same_steps(GLIDER, glider.rhs, glider_events(), glider.GliderInitial().vector(), p, SETTINGS)
+
+
+@pytest.mark.parametrize(
+    ("h_ft", "vx_ftps", "rtol"), [(500.0, 80.0, 1e-6), (2000.0, 51.0, 1e-10), (8000.0, 30.0, 1e-8)]
+)
+def test_glider_steps_hold_for_other_starts_and_tolerances(h_ft, vx_ftps, rtol):
+    y0 = np.array([vx_ftps, 0.0, h_ft, 0.0])
+    settings = dataclasses.replace(SETTINGS, rtol=rtol, atol=rtol)
+    assert_same_steps(GLIDER, glider.rhs, glider_events(), y0, glider.GliderParams(), settings)
+
+
+@dataclasses.dataclass(frozen=True)
+class Oscillator:
+    k: float = 4.0
+    t_stop: float = 17.3
+
+
+def oscillator_rhs(t, y, p):
+    return np.array([y[1], -p.k * y[0], y[3], -(2.25 * p.k) * y[2]])
+
+
+OSCILLATOR_EVENTS = (
+    Event("zero", lambda t, y, p: y[0], terminal=False, direction=0.0),
+    Event("stop", lambda t, y, p: t - p.t_stop, terminal=True, direction=1.0),
+)
+
+
+@pytest.mark.parametrize("k", [1.0, 4.0, 25.0])
+def test_a_non_terminal_event_that_fires_many_times_is_found_every_time(k):
+    settings = Settings(30.0, 0.1, rtol=1e-9, atol=1e-12)
+    p = Oscillator(k=k)
+    y0 = np.array([1.0, 0.0, 0.5, 0.0])
+    assert_same_steps(OSCILLATOR, oscillator_rhs, OSCILLATOR_EVENTS, y0, p, settings)
+    _, t_end, final, _, _, hits = compiled.accepted_steps(OSCILLATOR, y0, p, settings, OSCILLATOR_EVENTS)
+    zeros = hits[hits[:, 1] == 0][:, 2]
+    w = np.sqrt(k)
+    np.testing.assert_allclose(zeros, (np.arange(zeros.size) + 0.5) * np.pi / w, rtol=1e-6)  # x = cos(w t)
+    assert zeros.size == int(p.t_stop * w / np.pi + 0.5)
+    assert t_end == pytest.approx(p.t_stop, rel=1e-12)
+    np.testing.assert_allclose(final[:2], [np.cos(w * p.t_stop), -w * np.sin(w * p.t_stop)], atol=1e-6)
+
+
+def glider_batch(cl, **options):
+    y0 = np.repeat(glider.GliderInitial().vector()[:, None], cl.size, axis=1)
+    names = models.columns(glider.STATES)
+    params = per_case(glider.GliderParams(), cl=cl)
+    return simulate_batch(glider.rhs, y0, params, SETTINGS, names=names, events=glider_events(), **options)
+
+
+def test_the_batch_front_door_runs_the_kernel_and_agrees_with_the_numpy_batch():
+    cl = np.random.default_rng(3).uniform(0.3, 1.8, 300)
+    ours = glider_batch(cl, workers=1, kernel=GLIDER)
+    numpy_batch = glider_batch(cl, workers=1)
+    np.testing.assert_array_equal(ours.status, numpy_batch.status)
+    np.testing.assert_allclose(ours.t_end, numpy_batch.t_end, rtol=1e-8)
+    for event in ("land_distance", "touchdown"):
+        np.testing.assert_allclose(ours.first(event)[0], numpy_batch.first(event)[0], rtol=1e-8)
+    x_ours, x_numpy = ours.first("touchdown")[1][glider.X], numpy_batch.first("touchdown")[1][glider.X]
+    np.testing.assert_allclose(x_ours, x_numpy, rtol=1e-8)
+    assert np.all(ours.nfev >= 6 * ours.n_steps)
+
+
+def test_worker_processes_do_not_change_the_answer_to_the_last_bit():
+    cl = np.random.default_rng(4).uniform(0.3, 1.8, 2500)
+    one = glider_batch(cl, workers=1, kernel=GLIDER)
+    two = glider_batch(cl, workers=2, kernel=GLIDER)
+    for field in ("t_end", "final", "status", "nfev", "n_steps"):
+        np.testing.assert_array_equal(getattr(two, field), getattr(one, field))
+    np.testing.assert_array_equal(two.first("touchdown")[1], one.first("touchdown")[1])
+
+
+def test_a_case_that_blows_up_fails_alone_with_the_numpy_batchs_words():
+    c = np.array([1.0, 0.0, 0.5])  # y' = c y^2 from 1: infinite at t = 1 / c
+    settings = Settings(1.5, 0.1, rtol=1e-8, atol=1e-8)
+
+    @dataclasses.dataclass(frozen=True)
+    class Growth:
+        c: float = 1.0
+
+    batch = simulate_batch(
+        lambda t, y, p: p.c * y * y,
+        np.ones((1, 3)),
+        per_case(Growth(), c=c),
+        settings,
+        names=("y",),
+        workers=1,
+        kernel="tests.integrate.kernel_blowup",
+    )
+    assert batch.status.tolist() == [-1, 0, 0]
+    where = re.fullmatch(r"the integration failed at t = (\S+) s: (.+)\.", batch.messages[0])
+    assert where is not None and float(where[1]) == pytest.approx(1.0, abs=1e-3)
+    assert where[2] in compiled.WHY.values()
+    np.testing.assert_allclose(batch.final[0, 1:], [1.0, 1.0 / (1.0 - 0.5 * 1.5)], rtol=1e-6)
+
+
+def test_switching_times_are_refused_not_stepped_over():
+    with pytest.raises(ValueError, match="switching times"):
+        glider_batch(np.array([0.5, 0.9]), workers=1, kernel=GLIDER, breakpoints=[100.0])
+
+
+def test_the_second_process_loads_the_compiled_kernel_from_the_cache():
+    script = (
+        "import json, numpy as np\n"
+        "from flightsim.integrate import compiled\n"
+        f"k = compiled.kernel({GLIDER!r})\n"
+        "y0 = np.array([[51.0, 0.0, 2000.0, 0.0]])\n"
+        "p = np.array([[0.9, 0.035, 0.04681, 0.0153, 32.17, 2e4]])\n"
+        "k.cases(y0, p, 0.0, np.array([3600.0]), 1e-8, 1e-8, np.inf, np.array([1.0, -1.0]),"
+        " np.array([False, True]), 5000000)\n"
+        "stats = k.cases.stats\n"
+        "print(json.dumps([sum(stats.cache_hits.values()), sum(stats.cache_misses.values())]))\n"
+    )
+    for _ in range(2):  # the first may compile (a fresh checkout); the second must not
+        out = subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, check=True
+        )
+    hits, misses = json.loads(out.stdout.splitlines()[-1])
+    assert (hits, misses) == (1, 0)
