@@ -72,9 +72,9 @@ def kernel(module: str):
     tag = module.replace(".", "_") + "_" + hashlib.sha256(source).hexdigest()[:16]
     space = dict(vars(_kernel))
     space["fma"] = _fma(numba)
-    inline = numba.njit(
-        cache=True, inline="always", error_model="numpy"
-    )  # calls between compiled functions cost
+    # Calls between compiled functions cost (reference counts): the small ones are inlined.
+    # error_model="numpy": a division by zero gives inf or nan, as in numpy, not an exception.
+    inline = numba.njit(cache=True, inline="always", error_model="numpy")
     space["rhs"] = inline(model.rhs)
     space["events"] = inline(getattr(model, "events", _kernel.no_events))
     for name in _kernel.COMPILED:
