@@ -10,7 +10,7 @@ from flightsim.cases import Simulation
 from flightsim.cases.ensembles import Axis
 from flightsim.cases.yamlsafe import MAX_BYTES, parse_yaml, read_yaml
 from flightsim.errors import CaseError, IntegrationError
-from flightsim.integrate import Settings, simulate
+from flightsim.integrate import Settings, pace, simulate
 from flightsim.limits import MAX_STEPS
 from flightsim.schema import Invalid, describe
 from tests.conftest import files_under
@@ -94,6 +94,33 @@ def test_the_wall_time_guard_stops_a_slow_case():
         IntegrationError, match=r"ran longer than 0.2 s of wall time \(simulation.max_wall_time_s\)"
     ):
         simulate(slow, [1.0], None, Settings(100.0, 1.0, max_wall_time_s=0.2), names=("x",))
+
+
+@pytest.mark.parametrize("setting", ["parameters.cd0=1e6", "parameters.k_aero_per_ft=1e10"])
+def test_a_stiff_glider_stops_after_two_pace_windows(cli, tmp_path, broken_rhs, setting):
+    # Drag relaxes the speed within milliseconds: RK45's steps are held to its stability limit
+    # and would need 1e7 (cd0) to 6e9 (k_aero) evaluations to reach t_final = 3600 s.
+    from flightsim import models
+
+    rhs, calls = models.get("glider").ode.rhs, []
+
+    def counted(t, y, p):
+        calls.append(None)
+        return rhs(t, y, p)
+
+    broken_rhs("glider", counted)
+    stderr = clean(cli("glider", "--set", setting), 3)
+    assert "the last 50,000 evaluations advanced t by " in stderr
+    assert "reaching t_final = 3600 s takes about " in stderr
+    assert "over the 5,000,000 a case may take (stiff? simulation.method: Radau" in stderr
+    assert len(calls) == 2 * pace.WINDOW - 1  # stopped by its evaluations, not by the clock
+    assert files_under(tmp_path) == []
+
+
+def test_the_stiff_glider_runs_with_the_method_the_message_suggests(cli):
+    stdout = cli("glider", "--set", "parameters.cd0=1e6", "--set", "simulation.method=Radau", "--no-plots")
+    assert stdout.exit_code == 0, stdout.stderr
+    assert "still airborne at t = 3600 s" in stdout.stdout
 
 
 def test_zero_atol_with_a_zero_state_says_why_not_t_nan(cli):

@@ -4,6 +4,7 @@
 * :func:`simulate_batch` — many cases at once (:mod:`~flightsim.integrate.batch`), through the
   batch RK45 (:mod:`~flightsim.integrate.rk45`) and, for large batches, worker processes
   (:mod:`~flightsim.integrate.pool`);
+* the guard that stops a case whose pace cannot reach its end (:mod:`~flightsim.integrate.pace`);
 * the types they take and return (:mod:`~flightsim.integrate.results`), and per-case
   parameters (:mod:`~flightsim.integrate.params`).
 """

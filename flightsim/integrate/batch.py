@@ -19,7 +19,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from flightsim.errors import IntegrationError
-from flightsim.integrate import pool
+from flightsim.integrate import pace, pool
 from flightsim.integrate.params import take
 from flightsim.integrate.results import LARGE, MAX_WALL_TIME_S, BatchTrajectory, Event, EventHits, Settings
 from flightsim.integrate.rk45 import Batch, Outcomes
@@ -146,13 +146,16 @@ def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outco
     limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
     deadline = time.perf_counter() + limit
     batch.start(t0, y0)
+    marks = _PaceMarks(batch)
     steps = 0
     while batch.idx.size:
         batch.step()
         steps += 1
         _guard(batch, deadline, limit)
-        if progress is not None and steps % PROGRESS_EVERY == 0:
-            progress(batch.fraction_done())
+        if steps % PROGRESS_EVERY == 0:
+            marks.judge(batch, settings.method)
+            if progress is not None:
+                progress(batch.fraction_done())
     return batch
 
 
@@ -206,6 +209,35 @@ def _guard(batch: Batch, deadline: float, limit: float) -> None:
         )
     if huge.any() or late.any():
         batch._retire(huge | late)
+
+
+class _PaceMarks:
+    """Each case's pace windows (:mod:`~flightsim.integrate.pace`): evaluations and t at the start
+    of its current window (none yet where the evaluations are 0)."""
+
+    def __init__(self, batch: Batch):
+        self.nfev = np.zeros(batch.ends.size, dtype=batch.nfev.dtype)
+        self.t = np.full(batch.ends.size, np.nan)
+
+    def judge(self, batch: Batch, method: str) -> None:
+        """Stop the cases whose last window's pace cannot reach their end within the budget."""
+        cases = batch.idx
+        (due,) = np.nonzero(batch.nfev[cases] - self.nfev[cases] >= pace.WINDOW)
+        if not due.size:
+            return
+        ran_away = np.zeros(cases.size, dtype=bool)
+        for k in due:
+            case, t = cases[k], float(batch.t[k])
+            if self.nfev[case]:
+                nfev = int(batch.nfev[case])
+                window, advanced = nfev - int(self.nfev[case]), t - float(self.t[case])
+                why = pace.runaway(nfev, window, advanced, t, float(batch.ends[case]), method)
+                if why is not None:
+                    batch._fail(np.array([k]), why)
+                    ran_away[k] = True
+            self.nfev[case], self.t[case] = batch.nfev[case], t
+        if ran_away.any():
+            batch._retire(ran_away)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -10,7 +10,8 @@ A non-finite state or derivative, or one beyond :data:`~flightsim.integrate.resu
 stops the run with an :class:`~flightsim.errors.IntegrationError` at once: scipy's RK45
 otherwise keeps shrinking its step on an always-NaN right-hand side and never returns, or
 steps blindly once its error norm overflows. So does a run past
-``settings.max_wall_time_s`` of wall-clock time or :data:`MAX_EVALUATIONS` evaluations.
+``settings.max_wall_time_s`` of wall-clock time or :data:`MAX_EVALUATIONS` evaluations, and
+one whose pace cannot reach ``t_final`` within that many (:mod:`~flightsim.integrate.pace`).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from flightsim.errors import IntegrationError
+from flightsim.integrate import pace
 from flightsim.integrate.results import (
     LARGE,
     MAX_EVALUATIONS,
@@ -81,15 +83,15 @@ def simulate(
     Raises
     ------
     IntegrationError
-        A non-finite state or derivative, a solver failure, or more than
-        :data:`MAX_EVALUATIONS` right-hand-side evaluations.
+        A non-finite state or derivative, a solver failure, more than
+        :data:`MAX_EVALUATIONS` right-hand-side evaluations or a pace that needs more.
     """
     y = np.asarray(y0, dtype=float)
     if y.shape != (len(names),):
         raise ValueError(f"`y0` has shape {y.shape}, expected ({len(names)},)")
     if not np.all(np.isfinite(y)):
         raise IntegrationError(f"the initial state is not finite: {y.tolist()}.")
-    guarded = _Guarded(rhs, params, names, getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S))
+    guarded = _Guarded(rhs, params, names, settings)
     stops = [t0, *sorted(b for b in set(breakpoints) if t0 < b < settings.t_final), settings.t_final]
     started = guarded.started
     run = _Pieces(events)
@@ -122,13 +124,15 @@ class _Guarded:
     switching time must not see the input after the switch.
     """
 
-    def __init__(self, rhs: Rhs, params: object, names: Sequence[str], max_wall_time_s: float):
+    def __init__(self, rhs: Rhs, params: object, names: Sequence[str], settings: Settings):
         self.rhs, self.params, self.names = rhs, params, names
         self.nfev = 0
         self.segment_end = math.inf
+        self.t_final, self.method = settings.t_final, settings.method
+        self.max_wall_time_s = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
         self.started = time.perf_counter()
-        self.deadline = self.started + max_wall_time_s
-        self.max_wall_time_s = max_wall_time_s
+        self.deadline = self.started + self.max_wall_time_s
+        self.mark: float | None = None  # t at the start of the current pace window
 
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         self.nfev += 1
@@ -140,6 +144,8 @@ class _Guarded:
             raise _NonFinite(
                 t, f"ran longer than {self.max_wall_time_s:g} s of wall time (simulation.max_wall_time_s)"
             )
+        if self.nfev % pace.WINDOW == 0:
+            self._judge_pace(t)
         with np.errstate(all="ignore"):  # a non-finite or huge result is reported just below
             dydt = self.rhs(t if t < self.segment_end else _before(self.segment_end), y, self.params)
             sane = np.abs(dydt) <= LARGE
@@ -150,6 +156,13 @@ class _Guarded:
                 raise _NonFinite(t, f"{what} of `{bad}` grew beyond {LARGE:.0e} (overflow)")
             raise _NonFinite(t, f"{what} of `{bad}` became non-finite")
         return dydt
+
+    def _judge_pace(self, t: float) -> None:
+        if self.mark is not None:
+            why = pace.runaway(self.nfev, pace.WINDOW, t - self.mark, t, self.t_final, self.method)
+            if why is not None:
+                raise _NonFinite(t, why)
+        self.mark = t
 
 
 def _solve(fun, span, y, settings: Settings, scipy_events: list, dense: bool):
