@@ -253,7 +253,7 @@ def run(
         A case file's path, a mapping with a case file's shape (``{"model": "glider", ...}``),
         or a loaded case (:func:`load`).
     progress : callable, optional
-        ``progress(fraction)``, told now and then how far a long batch has come.
+        ``progress(fraction)``, told now and then how far a long batch or flight has come.
     scheduler : str, optional
         The address of a ``dask.distributed`` scheduler (``tcp://host:8786``) to send the
         chunks of a large sweep or dispersion to; the result is the same to the last bit.

@@ -72,3 +72,18 @@ def test_the_time_left_is_estimated_from_the_pace_so_far(monkeypatch):
         "run:   0.2 %  (20 s)",
         "run:  10.0 %  (30 s, about 4 min left)",
     ]
+
+
+def test_a_single_flight_reports_its_progress_through_the_callback(monkeypatch):
+    import flightsim
+
+    monkeypatch.setattr(progress, "DELAY_S", 0.0)
+    monkeypatch.setattr(progress, "EVERY_S", 0.0)
+    stream = Terminal()
+    with progress.to_stderr(stream):
+        flightsim.glider(progress=progress.callback("one flight"))
+    text = stream.getvalue()
+    assert "one flight:" in text and text.endswith("\r")
+    shown = [float(part.split(":")[1].split("%")[0]) for part in text.split("\r") if part.strip()]
+    # The touchdown ends the flight at 514 s of t_final = 3600 s: about 14 % of its span.
+    assert shown == sorted(shown) and shown[0] >= 0 and 13 <= shown[-1] <= 15

@@ -14,7 +14,7 @@ import contextvars
 import dataclasses
 import functools
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -23,11 +23,8 @@ from flightsim.integrate import pace, pool
 from flightsim.integrate.params import take
 from flightsim.integrate.results import LARGE, MAX_WALL_TIME_S, BatchTrajectory, Event, EventHits, Settings
 from flightsim.integrate.rk45 import Batch, Outcomes
-from flightsim.integrate.single import Rhs, simulate
+from flightsim.integrate.single import Progress, Rhs, simulate
 from flightsim.integrate.threads import one_blas_thread
-
-Progress = Callable[[float], None]
-"""Told the share of a batch done, a number from 0 to 1 (for a progress bar)."""
 
 PROGRESS_EVERY = 25
 """Steps of the batch between two progress calls."""

@@ -37,6 +37,10 @@ from flightsim.integrate.results import (
 )
 
 Rhs = Callable[[float, np.ndarray, object], np.ndarray]
+Progress = Callable[[float], None]
+"""Told the share of a run (or of a batch) done, a number from 0 to 1 (for a progress bar)."""
+PROGRESS_EVERY = 64
+"""Evaluations between two looks at the clock (the wall-time guard) and two progress calls."""
 SAMPLE_CHUNK = 100_000
 """Output times interpolated at once: memory of a 2,000,000-row grid stays that of its result."""
 
@@ -57,6 +61,7 @@ def simulate(
     t0: float = 0.0,
     breakpoints: Sequence[float] = (),
     sample: bool = True,
+    progress: Progress | None = None,
 ) -> Trajectory:
     """Integrate ``rhs`` from ``y0`` at ``t0`` to ``settings.t_final`` or a terminal event.
 
@@ -79,6 +84,8 @@ def simulate(
     sample : bool
         When False, skip the output grid: the trajectory holds only the initial and the final
         state (and the events), which is all a sweep needs.
+    progress : callable, optional
+        ``progress(fraction)``, called now and then with the share of ``(t0, t_final)`` covered.
 
     Raises
     ------
@@ -92,6 +99,7 @@ def simulate(
     if not np.all(np.isfinite(y)):
         raise IntegrationError(f"the initial state is not finite: {y.tolist()}.")
     guarded = _Guarded(rhs, params, names, settings)
+    guarded.progress, guarded.t0 = progress, t0
     stops = [t0, *sorted(b for b in set(breakpoints) if t0 < b < settings.t_final), settings.t_final]
     started = guarded.started
     run = _Pieces(events)
@@ -133,6 +141,8 @@ class _Guarded:
         self.started = time.perf_counter()
         self.deadline = self.started + self.max_wall_time_s
         self.mark: float | None = None  # t at the start of the current pace window
+        self.progress: Progress | None = None
+        self.t0 = self.reached = 0.0
 
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         self.nfev += 1
@@ -140,10 +150,8 @@ class _Guarded:
             raise _NonFinite(t, f"took more than {MAX_EVALUATIONS:,} evaluations (stiff or chaotic?)")
         if not math.isfinite(t):
             raise _NonFinite(t, "the solver's step size is not finite (is atol 0 with a state at zero?)")
-        if self.nfev % 64 == 0 and time.perf_counter() > self.deadline:
-            raise _NonFinite(
-                t, f"ran longer than {self.max_wall_time_s:g} s of wall time (simulation.max_wall_time_s)"
-            )
+        if self.nfev % PROGRESS_EVERY == 0:
+            self._look(t)
         if self.nfev % pace.WINDOW == 0:
             self._judge_pace(t)
         with np.errstate(all="ignore"):  # a non-finite or huge result is reported just below
@@ -156,6 +164,16 @@ class _Guarded:
                 raise _NonFinite(t, f"{what} of `{bad}` grew beyond {LARGE:.0e} (overflow)")
             raise _NonFinite(t, f"{what} of `{bad}` became non-finite")
         return dydt
+
+    def _look(self, t: float) -> None:
+        """The wall-time guard, and the progress so far (the furthest stage time reached)."""
+        if time.perf_counter() > self.deadline:
+            raise _NonFinite(
+                t, f"ran longer than {self.max_wall_time_s:g} s of wall time (simulation.max_wall_time_s)"
+            )
+        if self.progress is not None:
+            self.reached = max(self.reached, t)
+            self.progress((self.reached - self.t0) / (self.t_final - self.t0))
 
     def _judge_pace(self, t: float) -> None:
         if self.mark is not None:

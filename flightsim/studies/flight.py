@@ -87,10 +87,13 @@ def initial_state(ode, params, initial) -> np.ndarray:
     return np.array(np.broadcast_arrays(*values), dtype=float)
 
 
-def fly(model, params, initial, settings: Settings, inputs=None, *, sample: bool = True) -> Trajectory:
+def fly(
+    model, params, initial, settings: Settings, inputs=None, *, sample: bool = True, progress=None
+) -> Trajectory:
     """One flight of ``model`` from the ``initial`` record, with ``params`` and optional ``inputs``.
 
-    The solver restarts at every switching time of the inputs.
+    The solver restarts at every switching time of the inputs; ``progress(fraction)`` is told
+    how far a long flight has come.
 
     Raises
     ------
@@ -100,9 +103,8 @@ def fly(model, params, initial, settings: Settings, inputs=None, *, sample: bool
     ode = model.ode
     problem = _problem(ode, params, inputs)
     y0 = initial_state(ode, params, initial)
-    run = simulate(
-        problem.pop("rhs"), y0, problem.pop("params"), settings, names=ode.columns, sample=sample, **problem
-    )
+    rhs, args = problem.pop("rhs"), problem.pop("params")
+    run = simulate(rhs, y0, args, settings, names=ode.columns, sample=sample, progress=progress, **problem)
     failure = _failures(ode).get(run.stats.terminal_event)
     if failure is not None:
         t, _ = run.first(run.stats.terminal_event)
@@ -110,10 +112,11 @@ def fly(model, params, initial, settings: Settings, inputs=None, *, sample: bool
     return run
 
 
-def fly_case(model, case, *, sample: bool = True) -> Trajectory:
+def fly_case(model, case, *, sample: bool = True, progress=None) -> Trajectory:
     """The flight of ``case``: its parameters, initial state, inputs (if any) and simulation."""
+    inputs = getattr(case, "inputs", None)
     return fly(
-        model, case.parameters, case.initial, case.simulation, getattr(case, "inputs", None), sample=sample
+        model, case.parameters, case.initial, case.simulation, inputs, sample=sample, progress=progress
     )
 
 
@@ -213,7 +216,7 @@ def run(model, case, progress=None) -> Study:
         nominal = {"timeseries.csv": timeseries(model, case, fly_case(model, case))}
         columns = batch_results(model, case, batch)
         return ensemble.study(model, case, variations, columns, batch.stats(), extra_tables=nominal)
-    trajectory = fly_case(model, case)
+    trajectory = fly_case(model, case, progress=progress)
     results = model.ode.results or _final
     return Study(
         kind="flight",

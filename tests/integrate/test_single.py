@@ -144,3 +144,18 @@ def test_a_switch_at_a_breakpoint_costs_no_extra_steps():
     assert switched.stats.n_steps <= never.stats.n_steps + 8
     exact = 0.0257 * np.maximum(switched.t - 1.0, 0.0) ** 2 / 2
     assert np.max(np.abs(switched["b"] - exact)) < 1e-12
+
+
+def test_progress_is_told_the_share_of_the_span_covered():
+    told = []
+    run = simulate(
+        lambda t, y, p: np.cos(t) * np.ones(1),
+        [0.0],
+        None,
+        Settings(50.0, 1.0, max_step=0.01),
+        names=("x",),
+        t0=10.0,
+        progress=told.append,
+    )
+    assert len(told) == run.stats.nfev // 64  # every 64 evaluations, from the runner alone
+    assert told == sorted(told) and told[0] >= 0 and 0.99 <= told[-1] <= 1
