@@ -4,11 +4,17 @@ Every file is validated before any case runs (all of them: every bad file is rep
 ``index.json`` lists them); cases then run one after another or in ``jobs`` worker processes,
 and their results come back in the order the files were given. The reports a CI system reads
 (:mod:`flightsim.reports`) are written from :func:`index`, the same data as ``index.json``.
+A run that stops before its end puts back what it had replaced (:func:`restoring`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import fnmatch
+import os
+import shutil
+import signal
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -269,3 +275,99 @@ def write_index(out_root: Path, data: dict) -> Path:
     path = out_root / "index.json"
     atomic_write(path, json_text(data).encode())
     return path
+
+
+@contextlib.contextmanager
+def restoring(paths: Sequence[Path]) -> Iterator[None]:
+    """Within the block ``paths`` (case folders, ``index.json``, ...) may be replaced; if it ends
+    with an exception (Ctrl-C, SIGTERM, a full disk) they are put back as they were.
+
+    Each path that exists is first copied beside itself as a hidden backup of hard links
+    (``.NAME.PID.flightsim-backup``: the writer replaces files by renames and never rewrites
+    one, so a link keeps the old file), deleted when the block ends normally. On an exception
+    each path is swapped back by renames and the paths that did not exist are deleted, with
+    Ctrl-C and SIGTERM held off meanwhile; the folders that held them are removed too if the
+    block created them and they are left empty. Worker processes that write into ``paths``
+    must be stopped before the block ends.
+    """
+    paths = [Path(p) for p in paths]
+    created = _missing_folders(paths)
+    backups = {path: _backup(path) for path in paths if os.path.lexists(path)}
+    try:
+        yield
+    except BaseException:
+        with _signals_held():
+            for path in paths:
+                _put_back(path, backups.get(path))
+            for folder in created:
+                with contextlib.suppress(OSError):
+                    folder.rmdir()
+        raise
+    for backup in backups.values():
+        _remove(backup)
+
+
+def _missing_folders(paths: Sequence[Path]) -> list[Path]:
+    """The folders above ``paths`` that do not exist yet, deepest first."""
+    missing: dict[Path, None] = {}
+    for path in paths:
+        for parent in path.parents:
+            if parent.exists():
+                break
+            missing[parent] = None
+    return sorted(missing, key=lambda p: len(p.parts), reverse=True)
+
+
+def _hidden(path: Path, what: str) -> Path:
+    return path.with_name(f".{path.name}.{os.getpid()}.flightsim-{what}")
+
+
+def _link(source: str, target: str) -> None:
+    try:
+        os.link(source, target, follow_symlinks=False)
+    except OSError:  # a file system without hard links
+        shutil.copy2(source, target, follow_symlinks=False)
+
+
+def _backup(path: Path) -> Path:
+    backup = _hidden(path, "backup")
+    _remove(backup)
+    if path.is_dir() and not path.is_symlink():
+        shutil.copytree(path, backup, symlinks=True, copy_function=_link)
+    else:
+        _link(str(path), str(backup))
+    return backup
+
+
+def _put_back(path: Path, backup: Path | None) -> None:
+    """``path`` as its ``backup`` holds it (renamed into place), or gone if it had none."""
+    if backup is None:
+        _remove(path)
+        return
+    discarded = _hidden(path, "discard")
+    if os.path.lexists(path):
+        _remove(discarded)
+        os.rename(path, discarded)
+    os.rename(backup, path)
+    _remove(discarded)
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    elif os.path.lexists(path):
+        path.unlink()
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Ctrl-C and SIGTERM wait until the block is done (in the main thread; elsewhere nothing)."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)

@@ -68,21 +68,26 @@ def command(
         click.echo(f"skipped {path}: {why}", err=True)
     loaded = suite.load_all(files)
     verbosity = verbose - quiet
-    if any(item.error for item in loaded):
-        results = [
-            item.invalid() if item.error else suite.skipped(item, "not run: a case file is invalid")
-            for item in loaded
-        ]
-        for result in results:
-            _print(result, verbosity)
-    else:
-        chosen = suite.select(loaded, pattern)
-        if not chosen:
-            names = ", ".join(item.name for item in loaded)
-            fail(f"no case name matches -k {pattern!r} (the cases are {names}).", EXIT_BAD_INPUT)
-        with progress.to_stderr(), cluster(scheduler, workers):
-            results = _run(suite, chosen, out, jobs, not no_plots, fail_fast, verbosity, rendering)
-    raise SystemExit(_finish(suite, results, skipped_files, out, junit))
+    # A run stopped before its end (Ctrl-C, SIGTERM) leaves DIR as it was.
+    written = [out / item.name for item in loaded if item.case is not None]
+    written += [out / "index.json", out / "report.html", *([junit] if junit else [])]
+    with suite.restoring(written):
+        if any(item.error for item in loaded):
+            results = [
+                item.invalid() if item.error else suite.skipped(item, "not run: a case file is invalid")
+                for item in loaded
+            ]
+            for result in results:
+                _print(result, verbosity)
+        else:
+            chosen = suite.select(loaded, pattern)
+            if not chosen:
+                names = ", ".join(item.name for item in loaded)
+                fail(f"no case name matches -k {pattern!r} (the cases are {names}).", EXIT_BAD_INPUT)
+            with progress.to_stderr(), cluster(scheduler, workers):
+                results = _run(suite, chosen, out, jobs, not no_plots, fail_fast, verbosity, rendering)
+        code = _finish(suite, results, skipped_files, out, junit)
+    raise SystemExit(code)
 
 
 def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity, rendering) -> list:
@@ -90,17 +95,20 @@ def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity, rendering) -> li
 
     results = []
     batch = suite.run_all(chosen, out, jobs=jobs, plots=plots, progress=progress.report, rendering=rendering)
-    for result in batch:
-        progress.clear()
-        _print(result, verbosity)
-        results.append(result)
-        if fail_fast and result.status != "passed":
-            batch.close()
-            why = f"not run: --fail-fast stopped the batch after {result.name}"
-            for item in chosen[len(results) :]:
-                results.append(suite.skipped(item, why))
-                _print(results[-1], verbosity)
-            break
+    try:
+        for result in batch:
+            progress.clear()
+            _print(result, verbosity)
+            results.append(result)
+            if fail_fast and result.status != "passed":
+                batch.close()
+                why = f"not run: --fail-fast stopped the batch after {result.name}"
+                for item in chosen[len(results) :]:
+                    results.append(suite.skipped(item, why))
+                    _print(results[-1], verbosity)
+                break
+    finally:
+        batch.close()  # a signal while printing: the workers stop before the folder is put back
     return results
 
 

@@ -125,4 +125,5 @@ def test_sigterm_stops_run_jobs_and_its_workers(tmp_path):
     time.sleep(0.5)
     assert not [pid for pid in workers if _running(pid)]
     assert not (out / "index.json").exists()
-    assert [p for p in out.rglob(".*.tmp")] == []  # nothing half-written (finished cases stay)
+    assert [p for p in out.rglob(".*.tmp")] == []  # nothing half-written
+    assert not out.exists()  # the folder it made, removed with the cases it had finished

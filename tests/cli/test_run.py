@@ -198,3 +198,46 @@ def test_quiet_prints_what_did_not_pass_and_verbose_every_check(cli, tmp_path):
     verbose = cli("run", tmp_path, "--no-plots", "-v").stdout.splitlines()
     assert verbose[1] == "  pass  expect `reaches_land`: expected true, got true"
     assert verbose[3] == "  FAIL  expect `reaches_land`: expected false, got true"
+
+
+def _tree(folder: Path) -> dict[str, bytes | None]:
+    """Every entry below ``folder`` (hidden ones included): a file's bytes, None for a folder."""
+    return {
+        str(p.relative_to(folder)): None if p.is_dir() else p.read_bytes() for p in sorted(folder.rglob("*"))
+    }
+
+
+@pytest.mark.parametrize(("signum", "code", "jobs"), [("SIGINT", 130, "1"), ("SIGTERM", 143, "2")])
+def test_a_stopped_run_leaves_its_folder_as_it_was(tmp_path, signum, code, jobs):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "out"
+    flightsim = [sys.executable, "-m", "flightsim", "run"]
+    subprocess.run(
+        [*flightsim, CONFIGS / "glider.yaml", "--out", out, "--no-plots"], check=True, capture_output=True
+    )
+    (out / "glider" / "notes.txt").write_text("mine")
+    (out / "old.txt").write_text("kept")
+    before = _tree(out)
+    old_summary = before["glider/summary.json"]
+    # The glider first (a second), then cases that run for several seconds more.
+    cases = [CONFIGS / name for name in ("glider.yaml", "b727_beta_dispersion.yaml", "b727_alpha.yaml")]
+    run = subprocess.Popen(
+        [*flightsim, *cases, "--out", out, "--jobs", jobs], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    deadline = time.monotonic() + 120
+    summary = out / "glider" / "summary.json"
+    while time.monotonic() < deadline and run.poll() is None:  # until the glider's folder is rewritten
+        if summary.exists() and summary.read_bytes() != old_summary:
+            break
+        time.sleep(0.02)
+    assert run.poll() is None, "the run ended before it could be stopped"
+    assert summary.read_bytes() != old_summary and (out / "glider" / "trajectory.png").exists()
+    run.send_signal(getattr(signal, signum))
+    _, stderr = run.communicate(timeout=60)
+    assert run.returncode == code, stderr.decode()[-500:]
+    assert "Traceback" not in stderr.decode()
+    assert _tree(out) == before  # the replaced case folder back, no new folder, no backup left
