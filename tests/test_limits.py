@@ -168,3 +168,16 @@ def test_a_tune_over_the_evaluation_budget_is_refused_before_the_run(cli, tmp_pa
     stderr = clean(cli("tune-pid", "--set", "tuning.starts=100", "--set", "tuning.max_evaluations=100000"), 2)
     assert "`tuning.max_evaluations` gives up to 10,100,000 closed-loop evaluations over 101 starts" in stderr
     assert files_under(tmp_path) == []
+
+
+@pytest.mark.parametrize("t_final", [1.0, 10.0, 600.0, 1500.0, 3600.0, 12345.678, 1e5])
+@pytest.mark.parametrize("key", ["max_step", "output_step"])
+def test_the_smallest_step_a_refusal_names_is_allowed(t_final, key):
+    import re
+
+    with pytest.raises(Invalid) as err:
+        Simulation(t_final=t_final, **{key: t_final * 1e-9})
+    smallest = float(re.search(rf"so {key} must be >= (\S+) s", str(err.value)).group(1))
+    Simulation(t_final=t_final, **{key: smallest})  # what the message names runs
+    with pytest.raises(Invalid):
+        Simulation(t_final=t_final, **{key: smallest * (1 - 1e-2)})  # and it is (nearly) the least

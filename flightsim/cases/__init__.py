@@ -21,6 +21,7 @@ expected.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -93,20 +94,31 @@ class Simulation(Record):
         if self.rtol < 1e-13:
             raise Invalid("rtol", f"must be >= 1e-13 (100 machine epsilons), got {self.rtol:g}")
         if self.max_step is not None and self.t_final / self.max_step > MAX_STEPS:
+            least = _least_allowed(self.t_final / MAX_STEPS, lambda v: self.t_final / v <= MAX_STEPS)
             raise Invalid(
                 "max_step",
                 f"gives at least {self.t_final / self.max_step:.3g} steps over t_final = {self.t_final:g} s; "
-                f"a case may take {MAX_STEPS:,}, so max_step must be >= "
-                f"{self.t_final / (MAX_STEPS):.3g} s",
+                f"a case may take {MAX_STEPS:,}, so max_step must be >= {least} s",
             )
         rows = self.t_final / self.output_step
         if rows > MAX_OUTPUT_ROWS:
+            least = _least_allowed(
+                self.t_final / MAX_OUTPUT_ROWS, lambda v: self.t_final / v <= MAX_OUTPUT_ROWS
+            )
             raise Invalid(
                 "output_step",
                 f"gives {rows:.3g} rows over t_final = {self.t_final:g} s; at most "
-                f"{MAX_OUTPUT_ROWS:,} rows are written, so output_step must be >= "
-                f"{self.t_final / MAX_OUTPUT_ROWS:.3g} s",
+                f"{MAX_OUTPUT_ROWS:,} rows are written, so output_step must be >= {least} s",
             )
+
+
+def _least_allowed(x: float, allowed) -> str:
+    """The smallest number of three significant digits, from about ``x`` up, that ``allowed``
+    accepts: the value an error message may name as the least a key takes."""
+    value = float(f"{x:.3g}")
+    while not allowed(value):
+        value = float(f"{value + 10.0 ** (math.floor(math.log10(value)) - 2):.3g}")
+    return f"{value:.3g}"
 
 
 def _name_ok(name: str) -> bool:
