@@ -7,12 +7,15 @@ result files behind and a reader never sees a half-written one.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import math
 import os
+import signal
 import tempfile
-from collections.abc import Mapping, Sequence
+import threading
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 
@@ -237,3 +240,25 @@ class Outputs:
                 folder.rmdir()
             except OSError:
                 break
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Ctrl-C and SIGTERM wait until the block is done, then arrive: for the few renames that
+    commit a run. Their handlers are swapped for ones that note the signal, and the first noted
+    is raised again once the old handlers are back (a mask would not do: another thread of the
+    process, numpy's or a pool's, would take the signal). Outside the main thread, nothing is
+    held (Python runs handlers there only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted: list[int] = []
+    held = (signal.SIGINT, signal.SIGTERM)
+    previous = {signum: signal.signal(signum, lambda signum, frame: noted.append(signum)) for signum in held}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)  # None: set outside Python
+        if noted:
+            signal.raise_signal(noted[0])

@@ -13,8 +13,6 @@ import contextlib
 import fnmatch
 import os
 import shutil
-import signal
-import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -23,7 +21,7 @@ from pathlib import Path
 from flightsim.cases import Case, load_case
 from flightsim.errors import CaseError, IntegrationError
 from flightsim.integrate import pool
-from flightsim.output import atomic_write, json_text
+from flightsim.output import atomic_write, json_text, signals_held
 
 STATUS_EXIT = {"passed": 0, "failed": 1, "invalid": 2, "error": 3, "skipped": 0}
 STATUS_WORD = {"passed": "PASS", "failed": "FAIL", "invalid": "INVALID", "error": "ERROR", "skipped": "SKIP"}
@@ -296,7 +294,7 @@ def restoring(paths: Sequence[Path]) -> Iterator[None]:
     try:
         yield
     except BaseException:
-        with _signals_held():
+        with signals_held():
             for path in paths:
                 _put_back(path, backups.get(path))
             for folder in created:
@@ -357,17 +355,3 @@ def _remove(path: Path) -> None:
         shutil.rmtree(path, ignore_errors=True)
     elif os.path.lexists(path):
         path.unlink()
-
-
-@contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
-    """Ctrl-C and SIGTERM wait until the block is done (in the main thread; elsewhere nothing)."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    held = {signal.SIGINT, signal.SIGTERM}
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)

@@ -144,3 +144,44 @@ def test_a_long_per_case_table_is_parquet_when_pyarrow_is_installed(tmp_path, mo
     assert "dispersion.parquet" in summary["files"]
     monkeypatch.setattr(output, "_pyarrow", lambda: None)  # without pyarrow: CSV, whatever the size
     assert {p.name for p in result.save(tmp_path / "csv", plots=False)} >= {"dispersion.csv"}
+
+
+def test_a_signal_waits_while_a_run_is_committed():
+    import os
+    import signal
+
+    from flightsim.output import signals_held
+
+    done = []
+    with pytest.raises(KeyboardInterrupt), signals_held():
+        os.kill(os.getpid(), signal.SIGINT)
+        done.append("the renames")  # not cut short: the signal arrives when the block ends
+    assert done == ["the renames"]
+
+
+def test_a_rerun_stopped_while_committing_leaves_one_run_or_the_other(tmp_path, monkeypatch):
+    import os
+    import signal
+
+    from flightsim import output
+
+    out = tmp_path / "out"
+    with output.Outputs(out) as first:
+        first.write_text("a.txt", "first")
+        first.write_text("b.txt", "first")
+    renamed = []
+
+    def replace_then_interrupt(source, target):
+        renamed.append(target)
+        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C after the first rename
+        real_replace(source, target)
+
+    real_replace = os.replace
+    monkeypatch.setattr(output.os, "replace", replace_then_interrupt)
+    with pytest.raises(KeyboardInterrupt), output.Outputs(out) as second:
+        second.write_text("a.txt", "second")
+        second.write_text("b.txt", "second")
+        with output.signals_held():
+            second.commit()
+    assert len(renamed) == 2
+    assert {p.name: p.read_text() for p in out.iterdir()} == {"a.txt": "second", "b.txt": "second"}

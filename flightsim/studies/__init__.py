@@ -129,10 +129,11 @@ def write(report: Report, out_dir: str | Path, *, plots: bool = True, rendering=
 
     Files that an earlier run listed in the folder's ``summary.json`` and this run does not
     write (its plots, on a rerun with ``--no-plots``) are removed once this run's files are in
-    place, so the folder never mixes two runs.
+    place, so the folder never mixes two runs: Ctrl-C and SIGTERM wait while the files are
+    renamed into place and the old ones removed, so a stopped run leaves one run or the other.
     """
     from flightsim import plots as drawing
-    from flightsim.output import Outputs
+    from flightsim.output import Outputs, signals_held
 
     rendering = rendering or drawing.Rendering()
     out_dir = Path(out_dir)
@@ -148,14 +149,20 @@ def write(report: Report, out_dir: str | Path, *, plots: bool = True, rendering=
                 out.write_figure(rendering.file_name(name), figure, rendering.dpi, rendering.format)
         written = summary(report, out.names)
         out.write_json("summary.json", written)
-    report.files = list(out.written)
-    report.removed = []
-    for name in sorted(previous - set(written["files"])):
+        with signals_held():
+            report.files = list(out.commit())
+            report.removed = _remove_stale(out_dir, previous - set(written["files"]))
+    return report
+
+
+def _remove_stale(out_dir: Path, names: set[str]) -> list[Path]:
+    removed = []
+    for name in sorted(names):
         stale = out_dir / name
         if stale.is_file():
             stale.unlink()
-            report.removed.append(stale)
-    return report
+            removed.append(stale)
+    return removed
 
 
 def _previous_files(folder: Path) -> set[str]:
