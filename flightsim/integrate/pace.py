@@ -6,11 +6,11 @@ times smaller than the accuracy needs, and the run would only stop at
 :data:`~flightsim.limits.MAX_EVALUATIONS` or at its wall-clock limit, minutes later. Both
 drivers (:mod:`~flightsim.integrate.single`, :mod:`~flightsim.integrate.batch`) measure each
 case's pace over windows of :data:`WINDOW` evaluations: from the second window on, a case whose
-evaluations so far, plus those its last window's pace needs to reach its end time, exceed the
-budget by more than :data:`SLACK` is stopped at once, with :func:`runaway` saying so. The
-last window alone sets the pace, so an early transient of small steps does not count against
-a case, and a case needing fewer than two windows (every shipped case: a few thousand
-evaluations) is never judged.
+evaluations so far, plus those its last window's pace needs to reach its end time, exceed
+:data:`SLACK` times the budget is stopped at once, with :func:`runaway` saying so. The last
+window alone sets the pace, so an early transient of small steps does not count against a
+case, and a case needing fewer than two windows (every shipped case: at most about ten
+thousand evaluations) is never judged.
 
 Its end time is ``t_final``: a terminal event may end a case sooner, which the guard cannot
 foresee; a case that only an event would end within the budget needs a ``t_final`` near it.
