@@ -59,6 +59,18 @@ MODEL = "b727"
     help="A transfer function to write (repeatable; implies --linearize), e.g. elevator_rad:theta_rad "
     "[default: elevator_rad:theta_rad and aileron_rad:phi_rad].",
 )
+@click.option(
+    "--autopilot",
+    type=click.Choice(("pitch", "heading")),  # flightsim.models.b727.AUTOPILOTS, without numpy
+    help="Engage an autopilot in the 6-DOF equations: pitch (pitch-attitude hold) or heading (heading "
+    "hold over a bank hold). Without --config or --beta0 it runs its bundled scenario.",
+)
+@click.option(
+    "--theta-command",
+    type=NUMBER,
+    metavar="RAD",
+    help="Pitch-attitude command of the pitch hold, held from t = 0 (implies --autopilot pitch).",
+)
 @config_option
 @set_option("simulation.rtol=1e-10")
 @out_option
@@ -74,6 +86,8 @@ def command(
     inputs,
     linearize,
     pairs,
+    autopilot,
+    theta_command,
     config,
     settings,
     out,
@@ -89,6 +103,8 @@ def command(
         "t_final": t_final,
         "linearize": linearize or bool(pairs),
         "tf": list(pairs) or None,
+        "autopilot": autopilot,
+        "theta_command": theta_command,
     }
     case = build(MODEL, flags, config, initial, inputs, settings)
     run_case(case, config, out, not no_plots, rendering, scheduler, workers)

@@ -167,10 +167,11 @@ class Model:
     flags : mapping, optional
         The flags of the model's command (and the keywords of its API function): a flag's
         name to ``{dotted case key: function of the flag's value}``. A flag left out, None or
-        False sets nothing.
+        False sets nothing, nor does a function that returns None for the flag's value.
     scenarios : mapping, optional
         A flag to the bundled scenario it runs when no case file is given
-        (``flightsim/models/<name>/cases/<scenario>.yaml``); with several, the last wins.
+        (``flightsim/models/<name>/cases/<scenario>.yaml``), or to a mapping of the flag's
+        values to scenarios; with several, the last wins.
     linearize : callable, optional
         ``linearize(case, pairs) -> dict`` for a model that can be linearised about its
         reference: the content of ``linear_model.json`` (``states``, ``inputs``, ``A``, ``B``
@@ -204,12 +205,19 @@ class Model:
             if value is None or value is False:
                 continue
             for key, convert in keys.items():
-                found[key] = (convert(value), option(name))
+                converted = convert(value)
+                if converted is not None:  # a key this value of the flag leaves alone
+                    found[key] = (converted, option(name))
         return found
 
     def scenario(self, values: Mapping[str, object]) -> str | None:
         """The bundled scenario the flags in ``values`` choose, if any."""
-        chosen = [s for flag, s in self.scenarios.items() if values.get(flag) not in (None, False)]
+        chosen = []
+        for flag, scenario in self.scenarios.items():
+            value = values.get(flag)
+            if value not in (None, False):
+                chosen.append(scenario.get(value) if isinstance(scenario, Mapping) else scenario)
+        chosen = [s for s in chosen if s is not None]
         return chosen[-1] if chosen else None
 
 

@@ -10,6 +10,26 @@ from flightsim.models import Model, Ode
 from flightsim.models.b727 import equations, study, text
 from flightsim.models.b727.case import B727Case
 
+AUTOPILOTS = ("pitch", "heading")
+"""The bundled autopilot modes of ``--autopilot``: the pitch hold, or the heading hold with the
+bank hold under it."""
+
+
+def _engages(mode: str | None):
+    """The flag's value engages the loop when it is ``mode`` (any value for None)."""
+
+    def engaged(value) -> bool | None:
+        return True if mode is None or value == mode else None
+
+    return engaged
+
+
+def _stiff(value: str) -> str:
+    """The closed loops are stiff (a derivative filter at -100 rad/s, servos at -20 rad/s), which
+    holds RK45 to steps of 0.03 s; LSODA switches to a stiff method and is 20 times faster."""
+    return "LSODA"
+
+
 MODEL = Model(
     name="b727",
     title="Boeing 727",
@@ -25,9 +45,22 @@ MODEL = Model(
         "t_final": {"simulation.t_final": float},
         "linearize": {"linearize.enabled": bool},
         "tf": {"linearize.transfer_functions": list},
+        "autopilot": {
+            "autopilot.pitch.enabled": _engages("pitch"),
+            "autopilot.bank.enabled": _engages("heading"),
+            "autopilot.heading.enabled": _engages("heading"),
+            "simulation.method": _stiff,
+        },
+        "theta_command": {"autopilot.pitch.command": float, "autopilot.pitch.enabled": _engages(None)},
     },
-    # The source's cases (a) and (b): their spans (10 s, 1500 s) come from the scenarios' files.
-    scenarios={"alpha0": "b727_alpha", "beta0": "b727_beta"},
+    # The source's cases (a) and (b): their spans (10 s, 1500 s) come from the scenarios' files;
+    # listed last, they win over the autopilot's own scenarios (--beta0 0.1 --autopilot heading).
+    scenarios={
+        "autopilot": {"pitch": "b727_pitch_hold", "heading": "b727_heading_hold"},
+        "theta_command": "b727_pitch_hold",
+        "alpha0": "b727_alpha",
+        "beta0": "b727_beta",
+    },
     ode=Ode(
         states=equations.STATES,
         rhs=equations.rhs,

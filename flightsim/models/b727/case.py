@@ -7,6 +7,7 @@ from typing import Literal
 
 from flightsim.cases import Case, Dispersion, Expectations, FlightCase, Simulation, Sweep
 from flightsim.cases.inputs import controls
+from flightsim.models.b727.autopilot import LOOPS, Autopilot
 from flightsim.models.b727.equations import B727Initial, B727Inputs, B727Params
 from flightsim.models.b727.linear import DEFAULT_PAIRS, parse_pair
 from flightsim.models.b727.trim import Trim
@@ -69,6 +70,7 @@ class B727Case(FlightCase, Case):
     expect: Expectations = param(factory=Expectations)
     linearize: Linearize = param(factory=Linearize, doc="the linear model at trim")
     trim: Trim = param(factory=Trim, doc="a commanded steady flight to start from")
+    autopilot: Autopilot = param(factory=Autopilot, doc="loops flown in the six-degree-of-freedom equations")
 
     def check(self) -> None:
         super().check()
@@ -79,9 +81,31 @@ class B727Case(FlightCase, Case):
                 f"must be > -u0 = {-u0:g} (the forward speed U = u0 + u must be positive), "
                 f"got {self.initial.u_ftps:g}",
             )
+        self._check_autopilot()
         if self.trim.enabled and (self.sweep is not None or self.dispersion is not None):
             raise Invalid(
                 ("trim", "enabled"),
                 "cannot go with a sweep or dispersion (each case would need its own trim); "
                 "run the trimmed flight alone",
             )
+
+    def _check_autopilot(self) -> None:
+        engaged = self.autopilot.engaged
+        if not engaged:
+            return
+        first = ("autopilot", engaged[0], "enabled")
+        if self.sweep is not None or self.dispersion is not None:
+            raise Invalid(first, "cannot go with a sweep or dispersion yet; fly the closed loop alone")
+        if self.trim.enabled:
+            raise Invalid(
+                first,
+                "cannot go with `trim` yet: the loops close about the reference trim, not a commanded one",
+            )
+        for name in engaged:
+            surface = LOOPS[name]
+            if surface is not None and not getattr(self.inputs, surface).is_zero:
+                raise Invalid(
+                    ("inputs", surface),
+                    f"is driven by the autopilot's {name.replace('_', ' ')} loop while it is engaged; "
+                    f"give its command in autopilot.{name} instead, or disengage it",
+                )

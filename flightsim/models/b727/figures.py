@@ -30,6 +30,10 @@ def figures(case, study) -> dict:
             title=f"{title}: speed, angles and rates",
         ),
     }
+    if getattr(trajectory, "autopilot", None) is not None:  # a closed-loop flight
+        from flightsim.models.b727 import autopilot_figures
+
+        found.update(autopilot_figures.figures(case, study, title))
     return _moved(found, trajectory, case, title)
 
 

@@ -70,7 +70,11 @@ def study(case, progress=None):
     """The flight study of ``case``: from its commanded trim when ``trim.enabled``, with
     ``linear_model.json`` when ``linearize.enabled``."""
     solution = None
-    if case.trim.enabled:
+    if case.autopilot.engaged:
+        from flightsim.models.b727 import closed_loop
+
+        found = closed_loop.study(case, results)
+    elif case.trim.enabled:
         solution = trimming.solve(case.parameters, case.trim)
         found = flight.run(_model(), trimming.trimmed(case, solution), progress)
         found.results["commanded_trim"] = solution.to_plain(case.trim)
@@ -171,6 +175,8 @@ def own_result_paths(case) -> tuple[str, ...] | None:
     if base is None:
         return None
     extra = ("commanded_trim.**",) if case.trim.enabled else ()
+    if case.autopilot.engaged:
+        extra += ("autopilot.**",)
     if case.linearize.enabled:
         extra += ("linear_model.file", "linear_model.transfer_functions.**")
     return (*base, *extra)

@@ -45,7 +45,80 @@ def _perturbation(case) -> str:
         if not schedule.is_zero
     ]
     beyond = " beyond the trim's" if case.trim.enabled else ""
-    return start + (f", no control input{beyond}" if not active else "; " + "; ".join(active))
+    nothing = ", no pilot input" if case.autopilot.engaged else f", no control input{beyond}"
+    said = start + (nothing if not active else "; " + "; ".join(active))
+    return said + _engaged(case.autopilot)
+
+
+LOOP_WORDS = {
+    "pitch": ("pitch hold", "theta_c", "rad"),
+    "bank": ("bank hold", "phi_c", "rad"),
+    "heading": ("heading hold", "psi_c", "rad"),
+    "yaw_damper": ("yaw damper", None, None),
+}
+
+
+def _engaged(autopilot) -> str:
+    """``, with the pitch hold engaged (theta_c step to 0.05 rad at 1 s)``."""
+    said = []
+    for name in autopilot.engaged:
+        words, symbol, unit = LOOP_WORDS[name]
+        loop = getattr(autopilot, name)
+        commanded = name == "bank" and autopilot.heading.enabled
+        if symbol is None or commanded:
+            said.append(words + (" (its command the heading hold's)" if commanded else ""))
+        else:
+            said.append(f"{words} ({symbol} {loop.command.describe(unit)})")
+    return f", with the {_join(said)} engaged" if said else ""
+
+
+def _join(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _autopilot(results: dict) -> list[str]:
+    """Each loop measured on the nonlinear flight, the linear closed loop's value in brackets."""
+    found = results.get("autopilot")
+    if found is None:
+        return []
+    lines = [
+        "Autopilot, on the nonlinear flight [the linear closed loop at trim, no limits]:",
+        f"  {'loop':<13}{'overshoot':>20}{'settling 2 %':>22}{'final error':>24}   surface",
+    ]
+    for name, loop in found.items():
+        if name not in LOOP_WORDS:
+            continue
+        nl, lin = loop["nonlinear"], loop["linear"]
+        unit = "rad/s" if loop["measured"].endswith("radps") else "rad"
+        lines.append(
+            f"  {LOOP_WORDS[name][0]:<13}"
+            f"{_pair(nl['overshoot_pct'], lin['overshoot_pct'], '.2f', ' %'):>20}"
+            f"{_pair(nl['settling_time_s'], lin['settling_time_s'], '.4g', ' s'):>22}"
+            f"{_pair(nl['final_error'], lin['final_error'], '+.2g', ''):>24} {unit}"
+            f"   {_surface(loop)}"
+        )
+    return lines
+
+
+def _pair(a, b, fmt: str, unit: str) -> str:
+    def one(v):
+        return "-" if v is None else f"{v:{fmt}}"
+
+    if a is None and b is None:
+        return "-"
+    return f"{one(a)}{unit} [{one(b)}]"
+
+
+def _surface(loop: dict) -> str:
+    if "surface" not in loop:
+        return "the bank hold's command"
+    s, used = loop["surface"], loop["nonlinear"]["surface"]
+    name = s["name"].removesuffix("_rad")
+    held = f", at a limit {used['saturated_s']:.3g} s" if used["saturated_s"] else ""
+    return (
+        f"{name} up to {used['max_deflection_rad']:.3g} of {s['limit_rad']:g} rad "
+        f"[{loop['linear']['surface']['max_deflection_rad']:.3g}]{held}"
+    )
 
 
 def _words(case, final: dict, largest: dict, modes: list, study_results: dict) -> tuple[str, str]:
@@ -82,7 +155,7 @@ def _words(case, final: dict, largest: dict, modes: list, study_results: dict) -
         "Natural modes at trim (Jacobian eigenvalues, named from their participation factors):",
         table(modes),
     ]
-    answer = "\n".join(head + body + modes_table + _linear(case, study_results))
+    answer = "\n".join(head + body + modes_table + _autopilot(study_results) + _linear(case, study_results))
     line = f"t {final['t_s']:g} s: x {x:,.1f} ft, y {y:,.1f} ft, h {h:,.1f} ft, psi {psi:.4f} rad"
     return answer, line
 

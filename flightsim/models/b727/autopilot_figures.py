@@ -1,0 +1,103 @@
+"""The autopilot's figures: each loop's command, nonlinear and linear responses, and its surface.
+
+One figure per engaged loop (``autopilot_<loop>.png``): above, the command and the measured
+state in the nonlinear flight and in the linear closed loop at trim; below, what the loop moves
+(the surface's deflection, or for the heading hold the bank command) against its limits. A long
+flight is drawn over its loop's transient: up to one and a half times its settling time after the
+command's last change, at least 20 s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from flightsim.models.b727 import autopilot as ap
+from flightsim.models.b727 import equations as model
+from flightsim.plots import MARK, Panel, Series, panels
+
+BY_COLUMN = {s.column: s for s in model.STATES}
+COMMANDS = {"pitch": "theta_command_rad", "bank": "phi_command_rad", "heading": "psi_command_rad"}
+MOVES = {
+    "pitch": ("elevator_rad", "elevator δe [rad]"),
+    "bank": ("aileron_rad", "aileron δa [rad]"),
+    "heading": ("phi_command_rad", "bank command φc [rad]"),
+    "yaw_damper": ("rudder_rad", "rudder δr [rad]"),
+}
+SHORTEST_WINDOW_S = 20.0
+
+
+def figures(case, study, title: str) -> dict:
+    """File name to a function drawing it, one per engaged loop."""
+    run = study.data
+    found = {}
+    for name in run.autopilot.engaged:
+        measured = study.results["autopilot"][name]["nonlinear"]
+        found[f"autopilot_{name}.png"] = lambda name=name, measured=measured: loop_figure(
+            run, name, _window(run, measured), title=f"{title}: the {ap.NAMES[name]}"
+        )
+    return found
+
+
+def _window(run, measured: dict) -> float:
+    """End of the time drawn: the transient of the loop, or the whole flight."""
+    settled = measured["settling_time_s"]
+    if settled is None:
+        return float(run.t[-1])
+    start = measured["t_change_s"]
+    return float(min(run.t[-1], max(SHORTEST_WINDOW_S, start + 1.5 * settled)))
+
+
+def _limit(autopilot, name: str) -> float:
+    """The deflection limit of the loop's surface, or the heading hold's bank limit."""
+    loop = getattr(autopilot, name)
+    if name == "heading":
+        return loop.bank_limit_rad
+    return getattr(loop, {"pitch": "elevator", "bank": "aileron", "yaw_damper": "rudder"}[name]).limit_rad
+
+
+def loop_figure(run, name: str, t_end: float, *, title: str) -> Figure:
+    """Command, nonlinear and linear responses of loop ``name``, and what it moves, to ``t_end``."""
+    keep = run.t <= t_end
+    t = run.t[keep]
+    state = BY_COLUMN[ap.MEASURED[name]]
+    symbol = state.glyph or state.symbol
+    nl, lin = run.signals, run.linear_signals
+    command = np.broadcast_to(nl.get(COMMANDS.get(name), 0.0), run.t.shape)[keep]
+    response = [
+        Series(command, f"command {symbol}c", style={"color": "black", "linestyle": ":", "linewidth": 1.2}),
+        Series(run[state.column][keep], "nonlinear six-degree-of-freedom flight", style={"color": "C0"}),
+        Series(
+            run.linear[state.column][keep],
+            "linear closed loop at trim, no limits",
+            style={"color": "C1", "linestyle": "--"},
+        ),
+    ]
+    column, words = MOVES[name]
+    limit = _limit(run.autopilot, name)
+    moved = [
+        Series(np.broadcast_to(nl[column], run.t.shape)[keep], "nonlinear", style={"color": "C0"}),
+        Series(
+            np.broadcast_to(lin[column], run.t.shape)[keep],
+            "linear",
+            style={"color": "C1", "linestyle": "--"},
+        ),
+    ]
+    for sign in (1.0, -1.0):
+        moved.append(
+            Series(
+                np.full(t.shape, sign * limit),
+                f"limit ±{limit:.3g} rad" if sign > 0 else None,
+                style={"color": MARK, "linestyle": "-.", "linewidth": 1.0},
+            )
+        )
+    rows = [Panel(response, state.axis_label), Panel(moved, words)]
+    figure = panels(t, rows, xlabel="time t [s]", title=title)
+    low = min(float(np.min(s.y)) for s in moved[:2])
+    high = max(float(np.max(s.y)) for s in moved[:2])
+    reach = max(abs(low), abs(high), 1e-3)
+    if reach < 0.5 * limit:  # the limit far away: keep the motion readable, say so in the legend
+        figure.axes[1].set_ylim(-1.15 * reach, 1.15 * reach)
+        figure.axes[1].plot([], [], " ", label=f"(limit ±{limit:.3g} rad off the scale)")
+        figure.axes[1].legend(fontsize=8, loc="best")
+    return figure
