@@ -23,7 +23,7 @@ def test_the_shipped_configs_are_valid(cli, no_simulation):
     result = cli("check", CONFIGS)
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
-    assert lines[-1] == f"{len(list(CONFIGS.glob('*.yaml')))}/10 case files valid"
+    assert lines[-1] == f"{len(list(CONFIGS.glob('*.yaml')))}/12 case files valid"
     assert lines[0] == f"ok autopilot: {CONFIGS / 'autopilot.yaml'}, 10 checks"
 
 

@@ -114,14 +114,15 @@ def fly(case):
     loop_model = _loop_model(closed)
     inputs = Commanded(case.inputs, autopilot)
     unstable = _unstable(autopilot, poles(lin))
-    try:
-        nonlinear = flight.fly(loop_model, closed, case.initial, case.simulation, inputs)
-    except IntegrationError as err:
-        if not unstable:
-            raise
-        raise IntegrationError(f"{err} ({'; '.join(unstable)})") from None
-    linear_run = flight.fly(loop_model, lin, case.initial, case.simulation, inputs)
-    return nonlinear, linear_run, closed, lin, inputs
+    runs = []
+    for loop, words in ((closed, "in the nonlinear flight"), (lin, "in the linear closed loop")):
+        try:
+            runs.append(flight.fly(loop_model, loop, case.initial, case.simulation, inputs))
+        except IntegrationError as err:
+            if not unstable:
+                raise
+            raise IntegrationError(f"{'; '.join(unstable)}; {words}, {err}") from None
+    return *runs, closed, lin, inputs
 
 
 def _unstable(autopilot: ap.Autopilot, found: dict) -> list[str]:
