@@ -16,6 +16,7 @@ import tempfile
 from pathlib import Path
 
 import flightsim
+from flightsim.cases import bundled_case
 
 ROOT = Path(__file__).resolve().parents[2]
 IMAGES = ROOT / "docs" / "images"
@@ -39,15 +40,24 @@ SHOWN = {
     "b727_elevator_doublet": {"angles_rates_vs_time": "b727_elevator_doublet"},
     "b727_beta_dispersion": {"dispersion": "b727_beta_dispersion"},
     "autopilot": {"step_response": "autopilot_step_response", "bode": "autopilot_bode"},
+    "b727_pitch_hold": {"autopilot_pitch": "b727_pitch_hold"},
+    "b727_beta_autopilot": {
+        "autopilot_bank": "b727_beta_autopilot_bank",
+        "autopilot_heading": "b727_beta_autopilot_heading",
+    },
+    "b727:b727_heading_hold": {"autopilot_bank": "b727_heading_step_bank"},
 }
-"""Shipped case (``configs/<name>.yaml``) to its figures the pages show: figure to image name."""
+"""Shipped case (``configs/<name>.yaml``, or ``model:scenario``, a bundled scenario) to its
+figures the pages show: figure to image name."""
 
 
 def main() -> int:
     with tempfile.TemporaryDirectory() as work:
         for case, figures in SHOWN.items():
-            folder = Path(work) / case
-            flightsim.run(ROOT / "configs" / f"{case}.yaml").save(folder)
+            model, _, scenario = case.rpartition(":")
+            folder = Path(work) / scenario
+            source = bundled_case(model, scenario) if model else ROOT / "configs" / f"{case}.yaml"
+            flightsim.run(source).save(folder)
             for figure, image in figures.items():
                 shutil.copyfile(folder / f"{figure}.png", IMAGES / f"{image}.png")
                 print(f"docs/images/{image}.png")

@@ -7,10 +7,12 @@ timeseries records.
 
 PID with a derivative filter, the form ``tune-pid`` tunes (:mod:`flightsim.models.autopilot`)::
 
-    c = kp e + ki x_i + kd n (e - x_f),   x_i' = e (held while the actuator saturates),
-                                           x_f' = n (e - x_f)
+    c = kp e + ki x_i + kd n (d - x_f),   x_i' = e (held while the actuator saturates),
+                                           x_f' = n (d - x_f)
 
-so that ``C(s) = kp + ki/s + kd n s/(s + n)``. The loop's output is ``u = sign c``: a plant
+with ``d = e``, so that ``C(s) = kp + ki/s + kd n s/(s + n)``; or ``d = -y``, the derivative
+on the measurement alone, which gives the loop the same poles without the derivative's kick
+at a command step. The loop's output is ``u = sign c``: a plant
 whose DC gain is negative closes with ``sign = -1`` and the gains stay positive.
 
 Actuator: a first-order servo of time constant ``tau`` that moves no faster than its rate
@@ -30,6 +32,7 @@ the linear PID above, so the linear and the nonlinear closed loops agree in smal
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -44,6 +47,11 @@ class Pid(Record):
     ki: float = param(0.0, ge=0.0, unit="1/s", doc="integral gain")
     kd: float = param(0.0, ge=0.0, unit="s", doc="derivative gain")
     n: float = param(100.0, gt=0.0, unit="rad/s", doc="derivative filter: pole at s = -n")
+    derivative: Literal["error", "measurement"] = param(
+        "error",
+        doc="what the derivative acts on: the error (as tune-pid tunes), or the measurement alone, "
+        "so that a command step gives no derivative kick (the same poles)",
+    )
 
 
 @dataclass(frozen=True)
@@ -59,14 +67,20 @@ UNLIMITED = Actuator(limit_rad=np.inf, rate_radps=np.inf)
 """No limits, for the linear closed loop (the same servo lag)."""
 
 
-def pid_output(g: Pid, e, x_i, x_f):
-    """``c = kp e + ki x_i + kd n (e - x_f)``."""
-    return g.kp * e + g.ki * x_i + g.kd * g.n * (e - x_f)
+def derivative_input(g: Pid, e, measured):
+    """What the derivative filter differentiates: the error, or minus the measurement."""
+    return e if g.derivative == "error" else -measured
 
 
-def filter_rate(g: Pid, e, x_f):
-    """``x_f' = n (e - x_f)``: the derivative filter's state follows the error."""
-    return g.n * (e - x_f)
+def pid_output(g: Pid, e, x_i, x_f, d=None):
+    """``c = kp e + ki x_i + kd n (d - x_f)``, ``d`` the derivative's input (default: ``e``)."""
+    d = e if d is None else d
+    return g.kp * e + g.ki * x_i + g.kd * g.n * (d - x_f)
+
+
+def filter_rate(g: Pid, d, x_f):
+    """``x_f' = n (d - x_f)``: the derivative filter's state follows its input."""
+    return g.n * (d - x_f)
 
 
 def demand(a: Actuator, u):

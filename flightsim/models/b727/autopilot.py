@@ -197,11 +197,12 @@ class Held:
         return self.controls
 
 
-def _pid(g, e, sign, y, slots, actuator, limit=np.inf):
+def _pid(g, e, measured, sign, y, slots, actuator, limit=np.inf):
     """One PID loop on the error ``e``: its output ``u = sign C e``, what it moves (the surface's
     deflection, or ``u`` within ``limit`` without an actuator), and its states' derivatives."""
     x_i, x_f = y[slots[0]], y[slots[1]]
-    u = sign * block.pid_output(g, e, x_i, x_f)
+    d = block.derivative_input(g, e, measured)
+    u = sign * block.pid_output(g, e, x_i, x_f, d)
     if actuator is None:
         held = np.where(u > limit, 1.0, 0.0) - np.where(u < -limit, 1.0, 0.0)
         moved, servo = np.clip(u, -limit, limit), []
@@ -209,7 +210,7 @@ def _pid(g, e, sign, y, slots, actuator, limit=np.inf):
         v = y[slots[2]]
         held = block.saturated(actuator, u, v)
         moved, servo = block.deflection(actuator, v), [block.servo_rate(actuator, u, v)]
-    rates = [block.integrator_rate(e, sign * e, held), block.filter_rate(g, e, x_f), *servo]
+    rates = [block.integrator_rate(e, sign * e, held), block.filter_rate(g, d, x_f), *servo]
     return u, moved, rates
 
 
@@ -228,7 +229,9 @@ def signals(t, y, closed: ClosedLoop, inputs) -> dict:
         command = ap.pitch.command(t)
         e = command - y[model.THETA]
         actuator = closed.actuator(ap.pitch.elevator)
-        u, de, rates["pitch"] = _pid(ap.pitch.gains, e, closed.signs["pitch"], y, slots["pitch"], actuator)
+        u, de, rates["pitch"] = _pid(
+            ap.pitch.gains, e, y[model.THETA], closed.signs["pitch"], y, slots["pitch"], actuator
+        )
         found.update(theta_command_rad=command, elevator_command_rad=u)
     if ap.bank.enabled:
         command = ap.bank.command(t)
@@ -238,11 +241,15 @@ def signals(t, y, closed: ClosedLoop, inputs) -> dict:
             e = psi_c - y[model.PSI]
             e = e if linear else np.arctan2(np.sin(e), np.cos(e))
             limit = np.inf if linear else hh.bank_limit_rad
-            wanted, command, rates["heading"] = _pid(hh.gains, e, 1.0, y, slots["heading"], None, limit)
+            wanted, command, rates["heading"] = _pid(
+                hh.gains, e, y[model.PSI], 1.0, y, slots["heading"], None, limit
+            )
             found.update(psi_command_rad=psi_c, bank_wanted_rad=wanted)
         e = command - y[model.PHI]
         actuator = closed.actuator(ap.bank.aileron)
-        u, da, rates["bank"] = _pid(ap.bank.gains, e, closed.signs["bank"], y, slots["bank"], actuator)
+        u, da, rates["bank"] = _pid(
+            ap.bank.gains, e, y[model.PHI], closed.signs["bank"], y, slots["bank"], actuator
+        )
         found.update(phi_command_rad=command, aileron_command_rad=u)
     if ap.yaw_damper.enabled:
         yd = ap.yaw_damper

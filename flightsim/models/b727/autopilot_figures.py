@@ -83,21 +83,19 @@ def loop_figure(run, name: str, t_end: float, *, title: str) -> Figure:
             style={"color": "C1", "linestyle": "--"},
         ),
     ]
+    reach = max(float(np.max(np.abs(m.y))) for m in moved)
+    far = reach < 0.5 * limit  # the limit off the scale: keep the motion readable, and say so
     for sign in (1.0, -1.0):
         moved.append(
             Series(
                 np.full(t.shape, sign * limit),
-                f"limit ±{limit:.3g} rad" if sign > 0 else None,
+                (f"limit ±{limit:.3g} rad" + (", off the scale" if far else "")) if sign > 0 else None,
                 style={"color": MARK, "linestyle": "-.", "linewidth": 1.0},
             )
         )
     rows = [Panel(response, state.axis_label), Panel(moved, words)]
     figure = panels(t, rows, xlabel="time t [s]", title=title)
-    low = min(float(np.min(s.y)) for s in moved[:2])
-    high = max(float(np.max(s.y)) for s in moved[:2])
-    reach = max(abs(low), abs(high), 1e-3)
-    if reach < 0.5 * limit:  # the limit far away: keep the motion readable, say so in the legend
-        figure.axes[1].set_ylim(-1.15 * reach, 1.15 * reach)
-        figure.axes[1].plot([], [], " ", label=f"(limit ±{limit:.3g} rad off the scale)")
-        figure.axes[1].legend(fontsize=8, loc="best")
+    if far:
+        span = 1.15 * max(reach, 1e-6)
+        figure.axes[1].set_ylim(-span, span)
     return figure

@@ -248,7 +248,7 @@ def loop_results(case, runs, closed, found) -> tuple[dict, list[str]]:
             failures.append(
                 f"the {ap.NAMES[name]} does not settle within the run: its error is "
                 f"{nl['final_error']:.4g} at t = {nonlinear.t[-1]:g} s, outside its "
-                f"{tracking.BAND:.0%} band"
+                f"{tracking.BAND * 100:g} % band"
             )
         results[name] = entry
     return results, failures

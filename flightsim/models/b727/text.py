@@ -102,11 +102,11 @@ def _autopilot(results: dict) -> list[str]:
 
 def _pair(a, b, fmt: str, unit: str) -> str:
     def one(v):
-        return "-" if v is None else f"{v:{fmt}}"
+        return "-" if v is None else f"{v:{fmt}}{unit}"
 
     if a is None and b is None:
         return "-"
-    return f"{one(a)}{unit} [{one(b)}]"
+    return f"{one(a)} [{one(b)}]"
 
 
 def _surface(loop: dict) -> str:

@@ -291,3 +291,21 @@ def test_the_closed_loop_states_follow_the_aircrafts_in_one_state_vector():
     y = np.concatenate([model.trim_state(P), np.zeros(5)])
     assert ap.closed_loop_rhs(0.0, y, closed, model.NO_INPUTS).shape == (17,)
     assert dataclasses.is_dataclass(closed)
+
+
+def test_the_derivative_on_the_measurement_keeps_the_poles_and_drops_the_kick():
+    def loop(derivative):
+        gains = dataclasses.replace(ap.PITCH_GAINS, derivative=derivative)
+        autopilot = ap.Autopilot(pitch=ap.PitchHold(enabled=True, gains=gains))
+        return ap.ClosedLoop(P, autopilot, closed_loop.signs(P), closed_loop.linear_aircraft(P))
+
+    on_error, on_measurement = (
+        np.sort_complex(closed_loop.poles(loop(d))["longitudinal"]) for d in ("error", "measurement")
+    )
+    np.testing.assert_allclose(on_error, on_measurement, rtol=1e-9)
+    step = {"autopilot.pitch.enabled": True, "autopilot.pitch.command": 0.05, "simulation.t_final": 5.0}
+    kicked = flightsim.run(case_with(**step)).timeseries["elevator_command_rad"][0]
+    smooth = flightsim.run(case_with(**step, **{"autopilot.pitch.gains.derivative": "measurement"}))
+    g = ap.PITCH_GAINS
+    assert kicked == pytest.approx(-(g.kp + g.kd * g.n) * 0.05, rel=1e-12)  # kp e + kd n e at t = 0
+    assert smooth.timeseries["elevator_command_rad"][0] == pytest.approx(-g.kp * 0.05, rel=1e-12)
