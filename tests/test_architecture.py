@@ -46,6 +46,7 @@ def flightsim_imports(path: Path) -> set[str]:
 PURE = [
     PACKAGE / "models" / "__init__.py",
     PACKAGE / "models" / "linear.py",
+    PACKAGE / "models" / "loops.py",
     PACKAGE / "schema.py",
     PACKAGE / "schedules.py",
     *sorted(PACKAGE.glob("models/*/equations.py")),
@@ -106,13 +107,36 @@ def test_no_module_over_500_lines_no_function_over_80(path):
             assert node.end_lineno - node.lineno + 1 <= 80, f"{path}: {node.name}"
 
 
-@pytest.mark.parametrize("model", models.BUNDLED)
-def test_a_model_is_named_in_at_most_three_files_outside_its_folder(model):
+def model_modules(model: str) -> set[Path]:
+    """A model's own modules: its folder, and the command that runs it (``MODEL = "<name>"``)."""
     own = PACKAGE / "models" / model
+    folder = {p for p in MODULES if own in p.parents}
+    return folder | {
+        p for p in (PACKAGE / "cli").glob("*.py") if f'MODEL = "{model}"' in p.read_text(encoding="utf-8")
+    }
+
+
+EVERY_MODELS_MODULES = set().union(*(model_modules(m) for m in models.BUNDLED))
+
+
+@pytest.mark.parametrize("model", models.BUNDLED)
+def test_outside_the_models_own_modules_only_the_registry_and_the_api_name_a_model(model):
+    # A model's name is also a word other models may use for a feature of their own (the B727's
+    # `autopilot:` section): what must not name it is the shared code, every module that
+    # belongs to no model.
     word = re.compile(rf"\b{model}\b")
-    naming = [p for p in MODULES if own not in p.parents and word.search(p.read_text(encoding="utf-8"))]
-    assert len(naming) <= 3, [str(p.relative_to(ROOT)) for p in naming]
-    assert PACKAGE / "models" / "__init__.py" in naming  # the registry
+    shared = [p for p in MODULES if p not in EVERY_MODELS_MODULES]
+    naming = {p.relative_to(PACKAGE).as_posix() for p in shared if word.search(p.read_text(encoding="utf-8"))}
+    assert naming <= {"models/__init__.py", "api.py"}, sorted(naming)
+    assert "models/__init__.py" in naming  # the registry
+
+
+@pytest.mark.parametrize("model", models.BUNDLED)
+def test_a_models_modules_import_no_other_model(model):
+    others = [f"flightsim.models.{m}" for m in models.BUNDLED if m != model]
+    for path in model_modules(model):
+        for name in flightsim_imports(path):
+            assert not any(name == o or name.startswith(o + ".") for o in others), (path, name)
 
 
 def test_no_module_selects_a_backend_or_imports_pyplot():

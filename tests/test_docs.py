@@ -204,15 +204,18 @@ def documented_keys() -> dict[tuple[str, str], list[str]]:
         for row in lines[i + 3 :]:
             if not row.startswith("|"):
                 break
-            cell = re.fullmatch(r"`([^`]+)`", row.split("|")[1].strip())
+            cell = re.fullmatch(r"`([^`]+)`( \(optional\))?", row.split("|")[1].strip())
             assert cell, f"docs/outputs.md: a key cell is not one `key`: {row}"
-            rows.append(cell.group(1))
+            rows.append(cell.group(1) + ("?" if cell.group(2) else ""))
         for kind in kinds:
             keys.setdefault((section, kind), []).extend(rows)
     return keys
 
 
 def _pattern(key: str) -> re.Pattern:
+    """A key's pattern; ``<name>`` stands for any key of a family, a trailing ``?`` (written
+    ``(optional)`` on the page) for a key some cases of the kind have."""
+    key = key.removesuffix("?")
     return re.compile(re.sub(r"<\w+>", r"[a-z0-9_]+", re.escape(key).replace(r"\<", "<").replace(r"\>", ">")))
 
 
@@ -246,7 +249,7 @@ def test_output_keys_match_real_summaries(section, kind, summaries):
     for name, summary in cases:
         real = list(summary[section])
         for key in listed:
-            if "<" in key:  # a family of keys: at least one case of the kind has one
+            if "<" in key or key.endswith("?"):  # a family, or optional: at least one case has one
                 continue
             assert key in real, (
                 f"docs/outputs.md lists {section}.{key} for {kind}, but {name} has no such key"
@@ -256,7 +259,7 @@ def test_output_keys_match_real_summaries(section, kind, summaries):
                 f"{name}: {section}.{key} is not in docs/outputs.md for {kind}"
             )
     for key, pattern in patterns.items():
-        if "<" in key:
+        if "<" in key or key.endswith("?"):
             assert any(pattern.fullmatch(k) for _, s in cases for k in s[section]), (
                 f"docs/outputs.md lists {section}.{key} for {kind}, but no shipped case has one"
             )

@@ -29,6 +29,9 @@ BUNDLED = ("glider", "b727", "autopilot")
 
 _registered: dict[str, Model] = {}
 
+LEAVE = object()
+"""What a flag's function returns for a key the flag's value leaves alone (see :attr:`Model.flags`)."""
+
 
 @dataclass(frozen=True)
 class State:
@@ -167,7 +170,7 @@ class Model:
     flags : mapping, optional
         The flags of the model's command (and the keywords of its API function): a flag's
         name to ``{dotted case key: function of the flag's value}``. A flag left out, None or
-        False sets nothing, nor does a function that returns None for the flag's value.
+        False sets nothing, nor does a function that returns :data:`LEAVE` for the flag's value.
     scenarios : mapping, optional
         A flag to the bundled scenario it runs when no case file is given
         (``flightsim/models/<name>/cases/<scenario>.yaml``), or to a mapping of the flag's
@@ -206,7 +209,7 @@ class Model:
                 continue
             for key, convert in keys.items():
                 converted = convert(value)
-                if converted is not None:  # a key this value of the flag leaves alone
+                if converted is not LEAVE:
                     found[key] = (converted, option(name))
         return found
 

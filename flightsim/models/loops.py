@@ -1,11 +1,11 @@
-"""Building blocks of an autopilot flown in a model's own equations: PID, actuator, washout.
+"""Building blocks of control loops flown in a model's own equations: PID, actuator, washout.
 
 Every block is a pure function of its states and inputs, vectorised like a right-hand side
 (scalars or arrays of samples), so that a model's closed-loop equations are a few lines of
 wiring and one function gives both the derivatives the runner integrates and the signals the
 timeseries records.
 
-PID with a derivative filter, the form ``tune-pid`` tunes (:mod:`flightsim.models.autopilot`)::
+PID with a derivative filter, the form ``flightsim tune-pid`` tunes::
 
     c = kp e + ki x_i + kd n (d - x_f),   x_i' = e (held while the actuator saturates),
                                            x_f' = n (d - x_f)

@@ -6,7 +6,7 @@ Euler-singularity event), ``case`` its case files, ``modes`` the natural modes a
 the scenarios that ship with it (the source's cases (a) and (b)).
 """
 
-from flightsim.models import Model, Ode
+from flightsim.models import LEAVE, Model, Ode
 from flightsim.models.b727 import equations, study, text
 from flightsim.models.b727.case import B727Case
 
@@ -18,8 +18,8 @@ bank hold under it."""
 def _engages(mode: str | None):
     """The flag's value engages the loop when it is ``mode`` (any value for None)."""
 
-    def engaged(value) -> bool | None:
-        return True if mode is None or value == mode else None
+    def engaged(value) -> object:
+        return True if mode is None or value == mode else LEAVE
 
     return engaged
 

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from flightsim.models.b727 import autopilot as ap
 from flightsim.models.b727 import equations as model
-from flightsim.plots import MARK, Panel, Series, panels
+from flightsim.plots import MARK, Panel, Series, legend_below, panels
 
 BY_COLUMN = {s.column: s for s in model.STATES}
 COMMANDS = {"pitch": "theta_command_rad", "bank": "phi_command_rad", "heading": "psi_command_rad"}
@@ -25,6 +25,8 @@ MOVES = {
     "yaw_damper": ("rudder_rad", "rudder δr [rad]"),
 }
 SHORTEST_WINDOW_S = 20.0
+NONLINEAR = "nonlinear six-degree-of-freedom flight"
+LINEAR = "linear closed loop at trim, no limits"
 
 
 def figures(case, study, title: str) -> dict:
@@ -66,20 +68,20 @@ def loop_figure(run, name: str, t_end: float, *, title: str) -> Figure:
     command = np.broadcast_to(nl.get(COMMANDS.get(name), 0.0), run.t.shape)[keep]
     response = [
         Series(command, f"command {symbol}c", style={"color": "black", "linestyle": ":", "linewidth": 1.2}),
-        Series(run[state.column][keep], "nonlinear six-degree-of-freedom flight", style={"color": "C0"}),
+        Series(run[state.column][keep], NONLINEAR, style={"color": "C0"}),
         Series(
             run.linear[state.column][keep],
-            "linear closed loop at trim, no limits",
+            LINEAR,
             style={"color": "C1", "linestyle": "--"},
         ),
     ]
     column, words = MOVES[name]
     limit = _limit(run.autopilot, name)
     moved = [
-        Series(np.broadcast_to(nl[column], run.t.shape)[keep], "nonlinear", style={"color": "C0"}),
+        Series(np.broadcast_to(nl[column], run.t.shape)[keep], NONLINEAR, style={"color": "C0"}),
         Series(
             np.broadcast_to(lin[column], run.t.shape)[keep],
-            "linear",
+            LINEAR,
             style={"color": "C1", "linestyle": "--"},
         ),
     ]
@@ -94,7 +96,9 @@ def loop_figure(run, name: str, t_end: float, *, title: str) -> Figure:
             )
         )
     rows = [Panel(response, state.axis_label), Panel(moved, words)]
-    figure = panels(t, rows, xlabel="time t [s]", title=title)
+    # One legend below the panels, where it covers no curve; a name shared by both panels once.
+    figure = panels(t, rows, xlabel="time t [s]", title=title, legend_rows=2)
+    legend_below(figure, figure.axes[-1], columns=2)
     if far:
         span = 1.15 * max(reach, 1e-6)
         figure.axes[1].set_ylim(-span, span)
