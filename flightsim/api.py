@@ -362,6 +362,8 @@ def b727(
     beta0: float | None = None,
     t_final: float | None = None,
     *,
+    autopilot: str | None = None,
+    theta_command: float | None = None,
     set: Mapping | None = None,
     progress: Progress | None = None,
     scheduler: str | None = None,
@@ -371,7 +373,9 @@ def b727(
     """The Boeing 727 from a perturbed trim, as ``flightsim b727`` runs it.
 
     ``alpha0`` runs the source's case (a) over 10 s, ``beta0`` its case (b) over 1500 s
-    (unless ``t_final`` says otherwise); ``set``, ``keys``, ``scheduler`` and ``workers`` as for
+    (unless ``t_final`` says otherwise); ``autopilot`` (``"pitch"`` or ``"heading"``) and
+    ``theta_command`` engage the bundled loops as ``--autopilot`` and ``--theta-command`` do
+    (docs/b727.md, Autopilots); ``set``, ``keys``, ``scheduler`` and ``workers`` as for
     :func:`glider`
     (``inputs__rudder_rad={"kind": "doublet", "amplitude": 0.02, "start": 1, "duration": 2}``).
 
@@ -383,8 +387,17 @@ def b727(
     -492443
     >>> [m["name"] for m in b.results["modes"]][:2]
     ['short_period', 'phugoid']
+    >>> held = flightsim.b727(beta0=0.1, autopilot="heading")
+    >>> round(held.results["final"]["y_ft"])
+    1385
     """
-    flags = {"alpha0": alpha0, "beta0": beta0, "t_final": t_final}
+    flags = {
+        "alpha0": alpha0,
+        "beta0": beta0,
+        "t_final": t_final,
+        "autopilot": autopilot,
+        "theta_command": theta_command,
+    }
     return _bundled("b727", flags, set, keys, progress, scheduler=scheduler, workers=workers)
 
 

@@ -26,7 +26,15 @@ def _engages(mode: str | None):
 
 def _stiff(value: str) -> str:
     """The closed loops are stiff (a derivative filter at -100 rad/s, servos at -20 rad/s), which
-    holds RK45 to steps of 0.03 s; LSODA switches to a stiff method and is 20 times faster."""
+    holds RK45 to steps of 0.03 s; LSODA switches to a stiff method and is 20 times faster.
+
+    Raises
+    ------
+    ValueError
+        ``value`` is not one of :data:`AUTOPILOTS` (the command line's choice refuses it first).
+    """
+    if value not in AUTOPILOTS:
+        raise ValueError(f"`autopilot` must be one of {', '.join(map(repr, AUTOPILOTS))}, got {value!r}")
     return "LSODA"
 
 

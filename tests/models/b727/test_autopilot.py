@@ -309,3 +309,11 @@ def test_the_derivative_on_the_measurement_keeps_the_poles_and_drops_the_kick():
     g = ap.PITCH_GAINS
     assert kicked == pytest.approx(-(g.kp + g.kd * g.n) * 0.05, rel=1e-12)  # kp e + kd n e at t = 0
     assert smooth.timeseries["elevator_command_rad"][0] == pytest.approx(-g.kp * 0.05, rel=1e-12)
+
+
+def test_the_api_engages_the_loops_as_the_command_line_does():
+    held = flightsim.b727(theta_command=0.02, t_final=20.0)
+    assert held.case.autopilot.engaged == ("pitch",) and held.case.simulation.method == "LSODA"
+    assert held.timeseries["theta_command_rad"][0] == 0.02
+    with pytest.raises(ValueError, match="`autopilot` must be one of 'pitch', 'heading', got 'roll'"):
+        flightsim.b727(autopilot="roll")
