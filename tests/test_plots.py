@@ -251,3 +251,22 @@ def test_the_rules_catch_what_they_forbid():
     assert "axis label '' is not 'name [unit]'" in problems
     assert "has no thousands separator" in problems or "offset text" in problems
     assert not _problems(plots.tidy(flightsim.glider().figures()["trajectory"]))
+
+
+def test_the_cl_sweep_zooms_on_the_optimum_where_the_two_best_cls_are_told_apart(shipped_runs):
+    result = _result(shipped_runs, CONFIGS / "glider_cl_sweep.yaml")
+    figure = result.figures()["range_vs_cl"]
+    _drawn(figure)
+    whole, zoom = figure.axes
+    best, analytic = result.results["best_cl"], result.results["analytic_best_cl"]
+    apart = {
+        ax: abs(ax.transData.transform((best, 0))[0] - ax.transData.transform((analytic, 0))[0])
+        for ax in (whole, zoom)
+    }
+    assert (
+        apart[whole] < 10.0 < 50.0 < apart[zoom]
+    )  # a pixel row of the page cannot tell them apart; the zoom can
+    low, high = zoom.get_xlim()
+    assert low < min(best, analytic) and max(best, analytic) < high and high - low < 0.2
+    named = {t.get_text() for t in zoom.texts}
+    assert named == {f"best CL = {best:.4f}", f"CL* = {analytic:.4f}"}

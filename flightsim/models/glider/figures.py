@@ -146,12 +146,13 @@ def flight_path(
 
 
 def cl_figure(cl, x_touchdown, *, steady_range, land_distance_ft, best, analytic_cl, reach, title) -> Figure:
-    """Touchdown range against CL: land distance, simulated and analytic optima, reach interval.
+    """Touchdown range against CL: land distance, simulated and analytic optima, reach interval,
+    and below it a zoom on the optimum, where the two best CLs (a hundredth apart) are told apart.
 
-    The legend sits below the axes, off the curves and the reach band; the two optima, a
-    hundredth of CL apart, are drawn in two colours.
+    The legend sits below both panels, off the curves and the reach band; the two optima are
+    drawn in two colours and, in the zoom, named beside their lines.
     """
-    figure, (ax,) = figure_with_axes(8.0, 4.8, legend_rows=3)
+    figure, (ax, zoom) = figure_with_axes(8.0, 8.2, 2, sharex=False, gap=0.95, legend_rows=3)
     if reach[0] is not None:
         ax.axvspan(
             reach[0],
@@ -160,27 +161,48 @@ def cl_figure(cl, x_touchdown, *, steady_range, land_distance_ft, best, analytic
             alpha=0.15,
             label=f"reaches land: {reach[0]:.4f} ≤ CL ≤ {reach[1]:.4f}",
         )
-    ax.plot(cl, x_touchdown, color="C0", label="simulated touchdown range")
-    ax.plot(cl, steady_range, color="C2", linestyle="--", linewidth=1.0, label="steady glide h0 CL/CD")
-    ax.axhline(land_distance_ft, color=LAND, linestyle=":", label=f"land at {land_distance_ft:,.0f} ft")
     best_cl, best_x = best
-    ax.plot(
-        best_cl,
-        best_x,
-        "o",
-        color=MARK,
-        label=f"simulated best CL = {best_cl:.4f} ({best_x:,.1f} ft)",
-    )
-    ax.axvline(
-        analytic_cl,
-        color="C4",
-        linestyle="-.",
-        linewidth=1.0,
-        label=f"analytic best glide CL* = {analytic_cl:.4f}",
-    )
-    ax.set_xlabel("lift coefficient CL [-]")
-    ax.set_ylabel("touchdown range x [ft]")
-    ax.grid(True, alpha=0.4)
-    legend_below(figure, ax, columns=2)
+    for panel, dots in ((ax, None), (zoom, ".")):
+        panel.plot(cl, x_touchdown, color="C0", marker=dots, label="simulated touchdown range")
+        panel.plot(cl, steady_range, color="C2", linestyle="--", linewidth=1.0, label="steady glide h0 CL/CD")
+        panel.plot(
+            best_cl, best_x, "o", color=MARK, label=f"simulated best CL = {best_cl:.4f} ({best_x:,.1f} ft)"
+        )
+        panel.axvline(
+            analytic_cl,
+            color="C4",
+            linestyle="-.",
+            linewidth=1.0,
+            label=f"analytic best glide CL* = {analytic_cl:.4f}",
+        )
+        panel.set_xlabel("lift coefficient CL [-]")
+        panel.set_ylabel("touchdown range x [ft]")
+        panel.grid(True, alpha=0.4)
+    ax.axhline(land_distance_ft, color=LAND, linestyle=":", label=f"land at {land_distance_ft:,.0f} ft")
+    _zoom_on_optimum(zoom, cl, (x_touchdown, steady_range), best_cl, analytic_cl)
+    legend_below(figure, zoom, columns=2)
     ax.set_title(title)
     return figure
+
+
+def _zoom_on_optimum(ax, cl, curves, best_cl: float, analytic_cl: float) -> None:
+    """Limit ``ax`` to the optimum: five times the two best CLs' distance (at least 0.05) either
+    side of their middle, the curves in the upper part, their names beside their lines below."""
+    middle = 0.5 * (best_cl + analytic_cl)
+    half = max(5.0 * abs(best_cl - analytic_cl), 0.05)
+    inside = (cl >= middle - half) & (cl <= middle + half)
+    low = min(float(np.min(c[inside])) for c in curves)
+    high = max(float(np.max(c[inside])) for c in curves)
+    span = max(high - low, 1.0)
+    ax.set_xlim(middle - half, middle + half)
+    ax.set_ylim(low - 0.45 * span, high + 0.12 * span)
+    ax.axvline(best_cl, color=MARK, linestyle=":", linewidth=1.0)
+    on_axis = ax.get_xaxis_transform()  # x in CL, y in the axes' height
+    left, right = ("best CL", "CL*") if best_cl < analytic_cl else ("CL*", "best CL")
+    values = {"best CL": best_cl, "CL*": analytic_cl}
+    for name, side in ((left, "right"), (right, "left")):
+        gap = -0.004 * half / 0.05 if side == "right" else 0.004 * half / 0.05
+        ax.text(
+            values[name] + gap, 0.12, f"{name} = {values[name]:.4f}", ha=side, transform=on_axis, fontsize=9
+        )
+    ax.set_title(f"around the optimum: {middle - half:.3f} ≤ CL ≤ {middle + half:.3f}", fontsize=10)
