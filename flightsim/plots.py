@@ -231,11 +231,13 @@ _UNITS = {
 
 
 def label(name: str, states=()) -> str:
-    """Axis label from a column name whose suffix is its unit, in words.
+    """Axis label of a column name, in words with its symbol and unit.
 
-    ``x_touchdown_ft`` -> ``x touchdown [ft]``; a name ending in a state's column takes the
-    state's label: ``final_y_ft`` -> ``final lateral displacement y [ft]``, ``initial.h_ft``
-    -> ``initial altitude h [ft]``.
+    A name that is (or ends in) the column of one of ``states`` (a model's named results and
+    states, :func:`_states`) takes its label: ``x_touchdown_ft`` -> ``touchdown range x [ft]``,
+    ``final_y_ft`` -> ``final lateral displacement y [ft]``, ``initial.h_ft`` -> ``initial
+    altitude h [ft]``. Any other is spelt out from the name, its suffix read as the unit
+    (``x_touchdown_ft`` -> ``x touchdown [ft]``): a name a model should add to its table.
     """
     name = name.replace(".", "_")
     for state in states:
@@ -380,14 +382,15 @@ def _words(name: str, states) -> str:
 
 
 def _states(case) -> tuple:
-    """The model's states, then its parameters as states would be named (``cl`` as ``lift
-    coefficient CL [-]``, from the field's unit and description): what a swept key is labelled by."""
+    """The model's named results and states, then its parameters as states would be named (``cl``
+    as ``lift coefficient CL [-]``, from the field's unit and description): what a result and a
+    swept key are labelled by."""
     import dataclasses
 
     from flightsim import models
 
     ode = models.get(case.model).ode
-    named = [] if ode is None else list(ode.states)
+    named = [] if ode is None else [*ode.result_names, *ode.states]  # a result's own name first
     parameters = getattr(case, "parameters", None)
     for f in dataclasses.fields(parameters) if dataclasses.is_dataclass(parameters) else ():
         doc = re.split(r"\s*[(;,]", f.metadata.get("doc", ""))[0].strip()

@@ -270,3 +270,29 @@ def test_the_cl_sweep_zooms_on_the_optimum_where_the_two_best_cls_are_told_apart
     assert low < min(best, analytic) and max(best, analytic) < high and high - low < 0.2
     named = {t.get_text() for t in zoom.texts}
     assert named == {f"best CL = {best:.4f}", f"CL* = {analytic:.4f}"}
+
+
+SWEPT = ["glider_height_cl_grid", "glider_monte_carlo", "b727_beta_dispersion"]
+
+
+@pytest.mark.parametrize("stem", SWEPT)
+def test_results_on_the_axes_are_named_in_words_with_their_symbol(shipped_runs, stem):
+    """Each result a sweep or dispersion plots is named by its model's table (a State), not
+    spelt out from its column name (``x_touchdown_ft`` read as ``x touchdown [ft]``)."""
+    result = _result(shipped_runs, CONFIGS / f"{stem}.yaml")
+    states = plots._states(result.case)
+    shown = list(result.study.data.shown)
+    numeric = [r for r in shown if result.study.data.columns[r].dtype != bool]
+    for name in shown:
+        assert plots.label(name, states) != plots.label(name), f"{name} is named from its column"
+    (figure,) = result.figures().values()
+    labels = {a.get_xlabel() for a in figure.axes} | {a.get_ylabel() for a in figure.axes}
+    assert {plots.label(n, states) for n in numeric} <= labels
+
+
+def test_the_gliders_results_read_as_a_textbook_names_them(shipped_runs):
+    states = plots._states(_result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").case)
+    assert plots.label("x_touchdown_ft", states) == "touchdown range x [ft]"
+    assert plots.label("t_touchdown_s", states) == "time of touchdown t [s]"
+    figure = _result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").figures()["dispersion"]
+    assert "P(reaches the land) = 1.000 (2,000 of 2,000)" in figure._suptitle.get_text()

@@ -116,6 +116,10 @@ class Ode:
         ``limits(case) -> {result: (value, text)}``: the value a per-case result is judged
         against (a distance to reach), drawn on the figures of sweeps (a line, or the contour
         of a heat map) and dispersions.
+    result_names : tuple of State
+        How figures name the per-case results that are not a state's value (``final_<column>``
+        is named by its state): a :class:`State` per result, its column the result's name and
+        its label the words with the symbol (``x_touchdown_ft``: ``touchdown range x``, in ft).
     """
 
     states: tuple[State, ...]
@@ -130,6 +134,7 @@ class Ode:
     result_paths: Callable | None = None
     batch_result_kinds: Mapping[str, type] | None = None
     limits: Callable | None = None
+    result_names: tuple[State, ...] = ()
 
     @property
     def columns(self) -> tuple[str, ...]:

@@ -34,5 +34,6 @@ MODEL = Model(
         result_paths=study.result_paths,
         batch_result_kinds=study.BATCH_RESULT_KINDS,
         limits=study.limits,
+        result_names=text.RESULTS,
     ),
 )

@@ -8,6 +8,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from flightsim.models.glider.study import Flight
+from flightsim.models.glider.text import RESULTS
 from flightsim.plots import LAND, MARK, ROCK, SEA, Panel, Series, figure_with_axes, legend_below, panels
 
 
@@ -36,6 +37,9 @@ def _cl_sweep_figure(case, study):
         reach=(sweep.cl_reach_min, sweep.cl_reach_max),
         title=f"Glider CL sweep from h0 = {initial.h_ft:,.0f} ft: touchdown range against CL",
     )
+
+
+_TOUCHDOWN = next(r for r in RESULTS if r.column == "x_touchdown_ft")
 
 
 def _event_marks(flight: Flight, land_distance_ft: float) -> list[tuple[float, str]]:
@@ -176,7 +180,7 @@ def cl_figure(cl, x_touchdown, *, steady_range, land_distance_ft, best, analytic
             label=f"analytic best glide CL* = {analytic_cl:.4f}",
         )
         panel.set_xlabel("lift coefficient CL [-]")
-        panel.set_ylabel("touchdown range x [ft]")
+        panel.set_ylabel(_TOUCHDOWN.axis_label)
         panel.grid(True, alpha=0.4)
     ax.axhline(land_distance_ft, color=LAND, linestyle=":", label=f"land at {land_distance_ft:,.0f} ft")
     _zoom_on_optimum(zoom, cl, (x_touchdown, steady_range), best_cl, analytic_cl)

@@ -2,7 +2,20 @@
 
 from __future__ import annotations
 
+from flightsim.models import State
 from flightsim.models.glider.study import Flight
+
+RESULTS = (
+    State("reaches_land", "-", "reaches the land"),
+    State("t_at_land_distance_s", "s", "time over the land's edge t"),
+    State("h_at_land_distance_ft", "ft", "altitude over the land's edge h"),
+    State("t_touchdown_s", "s", "time of touchdown t"),
+    State("x_touchdown_ft", "ft", "touchdown range x"),
+    State("v_touchdown_ftps", "ft/s", "touchdown speed V"),
+    State("x_final_ft", "ft", "range at the end x"),
+)
+"""The results of a flight (and the per-case columns of a sweep or dispersion) in words, as the
+figures name them: ``touchdown range x [ft]``."""
 
 
 def words(case, study) -> tuple[str, str]:
