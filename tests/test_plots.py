@@ -1,9 +1,10 @@
 """Figures (flightsim/plots.py): every figure of every shipped case, rendered, keeps the rules.
 
 The rules of issue 13, checked from the rendered Agg canvas in display coordinates: no two
-texts overlap, no legend or annotation covers a line of its axes, no text leaves the figure,
-every axis with tick labels has a name and a unit in brackets, no offset or ``1e6`` multiplier,
-thousands separators from 10,000 up. SVG and PDF files must open.
+texts overlap, no legend or annotation covers a line or sits on a filled area (a band, a bar)
+of its axes, no text leaves the figure, every axis with tick labels has a name and a unit in
+brackets, no offset or ``1e6`` multiplier, thousands separators from 10,000 up. SVG and PDF
+files open: rendered by poppler's pdftoppm and parsed as SVG.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import PolyCollection
 from matplotlib.path import Path as MplPath
 from matplotlib.transforms import Bbox
 
@@ -91,6 +93,30 @@ def _covers_line(box, line):
     return MplPath(xy).intersects_bbox(inner, filled=False)
 
 
+def _filled(ax):
+    """``(what, path in display coordinates)`` of every filled area of ``ax``: its patches (an
+    ``axvspan`` band, histogram bars, a rectangle) and filled polygons (``fill_between``)."""
+    found = [
+        (f"patch {p.get_label()!r}", p.get_path().transformed(p.get_transform()))
+        for p in ax.patches
+        if p.get_visible() and p.get_fill()
+    ]
+    for collection in ax.collections:
+        if isinstance(collection, PolyCollection) and collection.get_visible():
+            shown = collection.get_transform()
+            found += [
+                (f"band {collection.get_label()!r}", path.transformed(shown))
+                for path in collection.get_paths()
+            ]
+    return found
+
+
+def _covers_area(box, path, ax):
+    """Whether ``box`` (shrunk by a pixel) lies on the filled ``path`` where it is drawn: in ``ax``."""
+    inner = Bbox.intersection(box.padded(-1.0), ax.bbox)
+    return inner is not None and path.intersects_bbox(inner, filled=True)
+
+
 CASES = [p.stem for p in SHIPPED]
 
 
@@ -120,10 +146,14 @@ def _problems(figure):
         labelled = [(f"annotation {t.get_text()!r}", t.get_window_extent(renderer)) for t in covering]
         if ax.get_legend() is not None:
             labelled.append(("legend", ax.get_legend().get_window_extent(renderer)))
+        filled = _filled(ax)
         for what, box in labelled:
             for line in ax.lines:
                 if line.get_visible() and _covers_line(box, line):
                     problems.append(f"{what} covers the line {line.get_label()!r}")
+            for area, path in filled:
+                if _covers_area(box, path, ax):
+                    problems.append(f"{what} sits on the {area}")
         for axis in (ax.xaxis, ax.yaxis):
             ticks = _tick_labels(axis)
             if ticks and not re.search(r"\S \[[^\]]+\]$", axis.label.get_text()):
@@ -251,6 +281,28 @@ def test_the_rules_catch_what_they_forbid():
     assert "axis label '' is not 'name [unit]'" in problems
     assert "has no thousands separator" in problems or "offset text" in problems
     assert not _problems(plots.tidy(flightsim.glider().figures()["trajectory"]))
+
+
+def test_the_rules_catch_text_on_a_band_or_a_filled_area():
+    """A label on an ``axvspan`` band, a legend on a ``fill_between`` area, a note on a bar."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(6.0, 4.0))
+    band, area = figure.subplots(2, 1)
+    band.axvspan(0.4, 0.6, color="C1", alpha=0.2, label="the band")
+    band.text(0.5, 0.5, "on the band", ha="center", transform=band.transAxes)
+    band.bar([0.1], [1.0], width=0.1, label="a bar")
+    band.text(0.1, 0.5, "on the bar", ha="center")
+    band.set_xlim(0.0, 1.0)
+    area.fill_between([0.0, 1.0], [0.0, 0.0], [1.0, 1.0], color="C2", label="the area")
+    area.legend(loc="center")
+    area.set_xlim(-1.0, 2.0)
+    problems = "\n".join(_problems(figure))
+    assert "annotation 'on the band' sits on the patch 'the band'" in problems
+    assert "annotation 'on the bar' sits on the patch" in problems
+    assert "legend sits on the band 'the area'" in problems
+    band.texts[0].set_x(0.8)  # moved off the band: no longer reported
+    assert "'on the band' sits" not in "\n".join(_problems(figure))
 
 
 def test_the_cl_sweep_zooms_on_the_optimum_where_the_two_best_cls_are_told_apart(shipped_runs):
