@@ -9,6 +9,7 @@ files open: rendered by poppler's pdftoppm and parsed as SVG.
 
 from __future__ import annotations
 
+import contextlib
 import re
 import xml.etree.ElementTree as ElementTree
 
@@ -235,6 +236,96 @@ def test_format_writes_figures_that_open(cli, tmp_path, fmt):
             assert ElementTree.fromstring(data).tag.endswith("svg")
         else:
             assert _pdf_opens(data), figure
+
+
+def _inked(rgb: np.ndarray) -> float:
+    """The share of pixels a figure draws on: not white (nor transparent), of an RGB(A) image in [0, 1]."""
+    drawn = np.min(rgb[..., :3], axis=2) < 0.98
+    if rgb.shape[-1] == 4:
+        drawn &= rgb[..., 3] > 0
+    return float(np.mean(drawn))
+
+
+def _pdf_rendered(path, tmp_path) -> tuple[int, tuple[int, int], float] | None:
+    """``(pages, (width, height) in pixels at 72 dpi, inked share)`` of a PDF as poppler renders
+    it (``pdfinfo``, ``pdftoppm``: Debian's poppler-utils, which ``.ci/run`` installs); None if
+    poppler cannot read it."""
+    import shutil
+    import subprocess
+
+    from matplotlib.image import imread
+
+    if not (shutil.which("pdftoppm") and shutil.which("pdfinfo")):
+        pytest.fail("no pdftoppm/pdfinfo on PATH: apt-get install poppler-utils (.ci/run does)")
+    info = subprocess.run(["pdfinfo", str(path)], capture_output=True, text=True)
+    stem = tmp_path / f"{path.stem}-poppler"
+    drawn = subprocess.run(
+        ["pdftoppm", "-r", "72", "-png", "-singlefile", str(path), str(stem)], capture_output=True
+    )
+    if info.returncode or drawn.returncode:
+        return None
+    pages = int(re.search(r"^Pages:\s+(\d+)", info.stdout, re.M).group(1))
+    image = imread(stem.with_suffix(".png"))
+    return pages, (image.shape[1], image.shape[0]), _inked(image)
+
+
+SVG_DRAWN = """new Promise(done => {
+  const img = document.getElementById('figure');
+  const go = () => {
+    if (!img.naturalWidth) return done(null);
+    const canvas = document.createElement('canvas');
+    canvas.width = img.naturalWidth;
+    canvas.height = img.naturalHeight;
+    const pen = canvas.getContext('2d');
+    pen.drawImage(img, 0, 0);
+    const d = pen.getImageData(0, 0, canvas.width, canvas.height).data;
+    let inked = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (d[i + 3] > 0 && Math.min(d[i], d[i + 1], d[i + 2]) < 250) inked++;
+    }
+    done([canvas.width, canvas.height, inked / (canvas.width * canvas.height)]);
+  };
+  if (img.complete) go(); else { img.onload = go; img.onerror = () => done(null); }
+})"""
+"""An SVG drawn by Chromium as an image, then onto a canvas: ``[width, height, inked share]``,
+or null if it does not load. (A data URL, so that the canvas may be read back.)"""
+
+
+def _svg_rendered(browser, data: bytes, tmp_path) -> tuple[int, int, float] | None:
+    import base64
+
+    page = tmp_path / "svg.html"
+    page.write_text(f'<img id="figure" src="data:image/svg+xml;base64,{base64.b64encode(data).decode()}">')
+    drawn = browser.evaluate(page.resolve().as_uri(), SVG_DRAWN)
+    return None if drawn is None else (int(drawn[0]), int(drawn[1]), float(drawn[2]))
+
+
+@pytest.mark.parametrize(("fmt", "dpi"), [("pdf", 72), ("svg", 96)])
+def test_svg_and_pdf_figures_render_as_their_png(cli, tmp_path, fmt, dpi):
+    """Each vector figure, rendered by a real reader (poppler for PDF at 72 dpi, Chromium for SVG
+    at its 96 px an inch), has one page of the PNG's size at that dpi and draws as much ink; a
+    truncated file does not render."""
+    from matplotlib.image import imread
+
+    assert cli("glider", "--format", fmt, "--out", fmt).exit_code == 0
+    assert cli("glider", "--dpi", str(dpi), "--out", "png").exit_code == 0
+    from tests.reports.chromium import Browser
+
+    with Browser() if fmt == "svg" else contextlib.nullcontext() as browser:
+        for png in sorted((tmp_path / "png").glob("*.png")):
+            expected = imread(png)
+            figure = tmp_path / fmt / png.with_suffix(f".{fmt}").name
+            data = figure.read_bytes()
+            if fmt == "pdf":
+                pages, size, inked = _pdf_rendered(figure, tmp_path)
+                broken = tmp_path / "broken.pdf"
+                broken.write_bytes(data[: len(data) // 2])
+                assert pages == 1 and _pdf_rendered(broken, tmp_path) is None
+            else:
+                *size, inked = _svg_rendered(browser, data, tmp_path)
+                assert _svg_rendered(browser, data[: len(data) // 2], tmp_path) is None
+            assert abs(size[0] - expected.shape[1]) <= 1 and abs(size[1] - expected.shape[0]) <= 1, figure
+            assert 0.02 < inked == pytest.approx(_inked(expected), rel=0.15), figure
 
 
 def test_dpi_sets_the_size_of_a_png(cli, tmp_path):
