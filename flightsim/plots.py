@@ -76,7 +76,8 @@ class Rendering:
 
 class Thousands(ScalarFormatter):
     """Plain tick labels, never an offset or a ``1e6`` multiplier, with thousands separators from
-    10,000 up (``25,000``, ``-492,443``); smaller numbers as matplotlib writes them."""
+    1,000 up as the answers write numbers (``5,000``, ``25,000``, ``-492,443``); smaller numbers
+    as matplotlib writes them."""
 
     def __init__(self):
         super().__init__(useOffset=False, useMathText=False)
@@ -84,7 +85,7 @@ class Thousands(ScalarFormatter):
 
     def __call__(self, x, pos=None) -> str:
         text = super().__call__(x, pos)
-        if abs(x) < 1e4:
+        if abs(x) < 1e3:
             return text
         whole, dot, fraction = text.partition(".")
         return re.sub(r"(\d)(?=(\d{3})+$)", r"\1,", whole) + dot + fraction

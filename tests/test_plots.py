@@ -3,7 +3,7 @@
 The rules of issue 13, checked from the rendered Agg canvas in display coordinates: no two
 texts overlap, no legend or annotation covers a line or sits on a filled area (a band, a bar)
 of its axes, no text leaves the figure, every axis with tick labels has a name and a unit in
-brackets, no offset or ``1e6`` multiplier, thousands separators from 10,000 up. SVG and PDF
+brackets, no offset or ``1e6`` multiplier, thousands separators from 1,000 up. SVG and PDF
 files open: rendered by poppler's pdftoppm and parsed as SVG.
 """
 
@@ -164,7 +164,7 @@ def _problems(figure):
             if axis.get_offset_text().get_text():
                 problems.append(f"offset text {axis.get_offset_text().get_text()!r}")
             for t in ticks:
-                if re.search(r"\d{5}", t.get_text()):
+                if re.match(r"\D*\d{4}", t.get_text()):  # four digits before any separator or point
                     problems.append(f"tick label {t.get_text()!r} has no thousands separator")
     return problems
 
@@ -189,9 +189,18 @@ def test_figures_show_only_what_the_case_moved(shipped_runs):
 
 @pytest.mark.parametrize(
     ("value", "text"),
-    [(25000.0, "25,000"), (-492443.0, "\N{MINUS SIGN}492,443"), (9999.0, "9999"), (1234567.5, "1,234,567.5")],
+    [
+        (25000.0, "25,000"),
+        (-492443.0, "\N{MINUS SIGN}492,443"),
+        (9999.0, "9,999"),
+        (5000.0, "5,000"),
+        (999.0, "999"),
+        (-1500.0, "\N{MINUS SIGN}1,500"),
+        (1234567.5, "1,234,567.5"),
+    ],
 )
-def test_thousands_separators_from_ten_thousand(value, text):
+def test_thousands_separators_from_a_thousand_as_the_text_writes_them(value, text):
+    """As the answers write numbers (``2,000 ft``), so that one axis does not read 5000 then 10,000."""
     formatter = plots.Thousands()
     formatter.set_locs([value - 1, value, value + 1])
     assert formatter(value) == text
