@@ -448,3 +448,24 @@ def test_the_gliders_results_read_as_a_textbook_names_them(shipped_runs):
     assert plots.label("t_touchdown_s", states) == "time of touchdown t [s]"
     figure = _result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").figures()["dispersion"]
     assert "P(reaches the land) = 1.000 (2,000 of 2,000)" in figure._suptitle.get_text()
+
+
+def test_distances_of_hundreds_of_thousands_of_feet_are_read_in_nautical_miles_too(shipped_runs):
+    def nmi(figure):
+        return sorted(
+            child.get_ylabel() or child.get_xlabel()
+            for ax in figure.axes
+            for child in ax.child_axes
+            if "[nmi]" in (child.get_ylabel() + child.get_xlabel())
+        )
+
+    long = _result(shipped_runs, CONFIGS / "b727_beta.yaml").figures()
+    assert nmi(long["displacements_vs_time"]) == ["lateral displacement y [nmi]", "range x [nmi]"]
+    assert nmi(long["range_vs_altitude"]) == ["range x [nmi]"]
+    _drawn(long["displacements_vs_time"])  # a secondary axis takes its limits when drawn
+    (axes,) = long["displacements_vs_time"].axes[:1]
+    (right,) = axes.child_axes
+    feet = axes.get_ylim()[1]
+    assert right.get_ylim()[1] == pytest.approx(feet * 0.3048 / 1852.0, rel=1e-12)
+    short = _result(shipped_runs, CONFIGS / "b727_alpha.yaml").figures()
+    assert nmi(short["displacements_vs_time"]) == [] == nmi(short["range_vs_altitude"])

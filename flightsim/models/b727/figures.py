@@ -102,8 +102,23 @@ def _input_curves(inputs, t) -> dict[str, tuple]:
 
 def displacements(run, states, *, title: str) -> Figure:
     """Range, lateral displacement (when the flight leaves its track) and altitude against time."""
-    rows = [state_panel(run, states, [c]) for c in ("x_ft", "y_ft", "h_ft") if c != "y_ft" or np.any(run[c])]
-    return panels(run.t, rows, xlabel="time t [s]", title=title)
+    shown = [c for c in ("x_ft", "y_ft", "h_ft") if c != "y_ft" or np.any(run[c])]
+    figure = panels(run.t, [state_panel(run, states, [c]) for c in shown], xlabel="time t [s]", title=title)
+    by_column = {s.column: s for s in states}
+    far = [(ax, c) for ax, c in zip(figure.axes, shown, strict=True) if c != "h_ft" and _far(run[c])]
+    if far:  # hundreds of thousands of feet: nautical miles too, on the right
+        figure.subplots_adjust(right=1 - 1.0 / figure.get_figwidth())
+    for ax, column in far:
+        ax.secondary_yaxis("right", functions=_TO_NMI).set_ylabel(f"{by_column[column].printed} [nmi]")
+    return figure
+
+
+_TO_NMI = (lambda f: f / FT_PER_NMI, lambda n: n * FT_PER_NMI)
+
+
+def _far(*distances_ft) -> bool:
+    """Whether a distance spans more than 10 nautical miles: then it is read in them too."""
+    return max(float(np.ptp(d)) for d in distances_ft) > 10 * FT_PER_NMI
 
 
 def path(run, states, vertical: str, *, title: str) -> Figure:
@@ -132,12 +147,15 @@ def path(run, states, vertical: str, *, title: str) -> Figure:
         )
         ax.set_aspect("equal", adjustable="datalim")
         ax.legend(fontsize=8, loc="best")
-        if max(np.ptp(x), np.ptp(v)) > 10 * FT_PER_NMI:  # hundreds of thousands of feet: nautical miles too
+        if _far(x, v):  # hundreds of thousands of feet: nautical miles too
             width, height = figure.get_figwidth(), figure.get_figheight()
             figure.subplots_adjust(right=1 - 1.0 / width, top=1 - 1.05 / height)
-            to_nmi = (lambda f: f / FT_PER_NMI, lambda n: n * FT_PER_NMI)
-            ax.secondary_yaxis("right", functions=to_nmi).set_ylabel(f"{by_column[vertical].printed} [nmi]")
-            ax.secondary_xaxis("top", functions=to_nmi).set_xlabel(f"{by_column['x_ft'].printed} [nmi]")
+            ax.secondary_yaxis("right", functions=_TO_NMI).set_ylabel(f"{by_column[vertical].printed} [nmi]")
+            ax.secondary_xaxis("top", functions=_TO_NMI).set_xlabel(f"{by_column['x_ft'].printed} [nmi]")
+    elif _far(x):  # a long flight's range in nautical miles too, on top
+        figure.subplots_adjust(top=1 - 1.05 / figure.get_figheight())
+        top = figure.axes[0].secondary_xaxis("top", functions=_TO_NMI)
+        top.set_xlabel(f"{by_column['x_ft'].printed} [nmi]")
     return figure
 
 
