@@ -318,10 +318,13 @@ def histograms(
     for ax, (name, values) in zip(axes, columns.items(), strict=True):
         valid = values[~np.isnan(values)]
         ax.hist(valid, bins=bins, color="C0", alpha=0.8)
+        unit = label(name, states).rpartition(" [")[2].rstrip("]")
+        unit = "" if unit == "-" else " " + unit
         if valid.size:
             for p, style in ((5, ":"), (50, "--"), (95, ":")):
                 at = np.percentile(valid, p)
-                ax.axvline(at, color=MARK, linestyle=style, linewidth=1.0, label=f"p{p} = {at:,.6g}")
+                text = f"p{p} = {at:,.6g}{unit}".replace("-", "\N{MINUS SIGN}")
+                ax.axvline(at, color=MARK, linestyle=style, linewidth=1.0, label=text)
             if name in (limits or {}):
                 value, text = limits[name]
                 ax.axvline(value, color=LAND, linewidth=2.0, label=text)

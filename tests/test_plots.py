@@ -448,6 +448,9 @@ def test_the_gliders_results_read_as_a_textbook_names_them(shipped_runs):
     assert plots.label("t_touchdown_s", states) == "time of touchdown t [s]"
     figure = _result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").figures()["dispersion"]
     assert "P(reaches the land) = 1.000 (2,000 of 2,000)" in figure._suptitle.get_text()
+    ranges = _result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").study.data.columns["x_touchdown_ft"]
+    legend = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    assert f"p50 = {np.percentile(ranges, 50):,.6g} ft" in legend  # the percentiles with their unit
 
 
 def test_distances_of_hundreds_of_thousands_of_feet_are_read_in_nautical_miles_too(shipped_runs):
