@@ -106,7 +106,7 @@ def time_histories(t, h, x, *, land_distance_ft, events: Sequence[tuple[float, s
                 Series(x, style={"color": "C1"}),
                 Series(
                     np.full_like(t, land_distance_ft),
-                    "land distance",
+                    f"land at {land_distance_ft:,.0f} ft",
                     style={"color": LAND, "linestyle": ":"},
                 ),
             ],
