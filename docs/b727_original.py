@@ -190,10 +190,10 @@ def figure(runs: dict[str, Trajectory]):
             [plots.Series(run["y_ft"], label), *limits(ORIGINAL_Y_AXIS_FT)], "lateral displacement y [ft]"
         ),
         plots.Panel([plots.Series(run["h_ft"], label), *limits(ORIGINAL_H_AXIS_FT)], "altitude h [ft]"),
-        plots.Panel([plots.Series(run["psi_rad"], "heading: the turn still happens")], "heading psi [rad]"),
+        plots.Panel([plots.Series(run["psi_rad"], "heading: the turn still happens")], "heading ψ [rad]"),
     ]
     title = "Case (b) with the slip that reproduces the original's plot: u0 never rotated"
-    return plots.panels(run.t, rows, xlabel="time t [s]", title=title)
+    return plots.tidy(plots.panels(run.t, rows, xlabel="time t [s]", title=title))
 
 
 def main() -> None:

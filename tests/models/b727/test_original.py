@@ -40,3 +40,12 @@ def test_the_equations_themselves_give_a_turn_of_492_000_ft(bands):
     assert correct.h_min_ft == ref("b727.beta.extremes.h_ft.min").approx(abs=0.1)
     assert correct.h_max_ft == ref("b727.beta.extremes.h_ft.max").approx(abs=0.1)
     assert correct.psi_final_rad == pytest.approx(bands["perturbation_velocities"].psi_final_rad, rel=1e-6)
+
+
+def test_the_docs_figure_of_the_slip_keeps_the_figure_rules(original):
+    """The comparison the docs show (docs/images/b727_original_slip.png) is held to the rules of
+    every figure (tests/test_plots.py): no offset such as ``+2.7e4``, symbols, separators."""
+    from tests.test_plots import _problems
+
+    slip = next(s for s in original.SLIPS if s.name == "perturbation_velocities")
+    assert _problems(original.figure({slip.name: original.fly(slip, rtol=1e-7)})) == []
