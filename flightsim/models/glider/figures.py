@@ -205,8 +205,13 @@ def _zoom_on_optimum(ax, cl, curves, best_cl: float, analytic_cl: float) -> None
     left, right = ("best CL", "CL*") if best_cl < analytic_cl else ("CL*", "best CL")
     values = {"best CL": best_cl, "CL*": analytic_cl}
     for name, side in ((left, "right"), (right, "left")):
-        gap = -0.004 * half / 0.05 if side == "right" else 0.004 * half / 0.05
-        ax.text(
-            values[name] + gap, 0.12, f"{name} = {values[name]:.4f}", ha=side, transform=on_axis, fontsize=9
+        ax.annotate(
+            f"{name} = {values[name]:.4f}",
+            (values[name], 0.12),
+            xycoords=on_axis,
+            xytext=(-5 if side == "right" else 5, 0),
+            textcoords="offset points",
+            ha=side,
+            fontsize=9,
         )
     ax.set_title(f"around the optimum: {middle - half:.3f} ≤ CL ≤ {middle + half:.3f}", fontsize=10)
