@@ -472,3 +472,20 @@ def test_distances_of_hundreds_of_thousands_of_feet_are_read_in_nautical_miles_t
     assert right.get_ylim()[1] == pytest.approx(feet * 0.3048 / 1852.0, rel=1e-12)
     short = _result(shipped_runs, CONFIGS / "b727_alpha.yaml").figures()
     assert nmi(short["displacements_vs_time"]) == [] == nmi(short["range_vs_altitude"])
+
+
+def test_b727_titles_name_the_sources_case_and_what_it_moved_in_symbols(shipped_runs):
+    for stem, moved in (
+        ("b727_alpha", "case (a), from trim, α0 = 0.1 rad"),
+        ("b727_beta", "case (b), from trim, β0"),
+    ):
+        for name, figure in _result(shipped_runs, CONFIGS / f"{stem}.yaml").figures().items():
+            title = figure._suptitle.get_text()
+            assert title.startswith(f"Boeing 727, {moved}"), (name, title)
+            assert "_" not in title and "b727" not in title
+    doublet = _result(shipped_runs, CONFIGS / "b727_elevator_doublet.yaml").figures()
+    assert (
+        doublet["angles_rates_vs_time"]
+        ._suptitle.get_text()
+        .startswith("Boeing 727 from trim, elevator doublet")
+    )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -69,7 +71,8 @@ class _window:
 
 
 def _title(case) -> str:
-    """``Boeing 727 from trim, α0 = 0.1 rad``: what the case moved, in symbols, not code names."""
+    """``Boeing 727, case (a), from trim, α0 = 0.1 rad``: the source's case where the description
+    names one, and what the case moved, in symbols, not code names."""
     changed = [
         f"{s.glyph or s.symbol}0 = {getattr(case.initial, s.column):g} {s.unit}"
         for s in model.STATES
@@ -80,7 +83,9 @@ def _title(case) -> str:
         for name, schedule in case.inputs.schedules.items()
         if not schedule.is_zero
     ]
-    return f"Boeing 727 from trim, {', '.join(changed)}" if changed else "Boeing 727 at trim"
+    source = re.match(r"case \([a-z]\)", case.description, re.IGNORECASE)  # "Case (a) of the source ..."
+    aircraft = f"Boeing 727, {source.group(0).lower()}," if source else "Boeing 727"
+    return f"{aircraft} from trim, {', '.join(changed)}" if changed else f"{aircraft} at trim"
 
 
 def _input_curves(inputs, t) -> dict[str, tuple]:
