@@ -1,19 +1,22 @@
 """Figures (flightsim/plots.py): every figure of every shipped case, rendered, keeps the rules.
 
 The rules of issue 13, checked from the rendered Agg canvas in display coordinates: no two
-texts overlap, no legend or annotation covers a line of its axes, no text leaves the figure,
-every axis with tick labels has a name and a unit in brackets, no offset or ``1e6`` multiplier,
-thousands separators from 10,000 up. SVG and PDF files must open.
+texts overlap, no legend or annotation covers a line or sits on a filled area (a band, a bar)
+of its axes, no text leaves the figure, every axis with tick labels has a name and a unit in
+brackets, no offset or ``1e6`` multiplier, thousands separators from 1,000 up. SVG and PDF
+files open: rendered by poppler's pdftoppm and parsed as SVG.
 """
 
 from __future__ import annotations
 
+import contextlib
 import re
 import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import PolyCollection
 from matplotlib.path import Path as MplPath
 from matplotlib.transforms import Bbox
 
@@ -91,6 +94,30 @@ def _covers_line(box, line):
     return MplPath(xy).intersects_bbox(inner, filled=False)
 
 
+def _filled(ax):
+    """``(what, path in display coordinates)`` of every filled area of ``ax``: its patches (an
+    ``axvspan`` band, histogram bars, a rectangle) and filled polygons (``fill_between``)."""
+    found = [
+        (f"patch {p.get_label()!r}", p.get_path().transformed(p.get_transform()))
+        for p in ax.patches
+        if p.get_visible() and p.get_fill()
+    ]
+    for collection in ax.collections:
+        if isinstance(collection, PolyCollection) and collection.get_visible():
+            shown = collection.get_transform()
+            found += [
+                (f"band {collection.get_label()!r}", path.transformed(shown))
+                for path in collection.get_paths()
+            ]
+    return found
+
+
+def _covers_area(box, path, ax):
+    """Whether ``box`` (shrunk by a pixel) lies on the filled ``path`` where it is drawn: in ``ax``."""
+    inner = Bbox.intersection(box.padded(-1.0), ax.bbox)
+    return inner is not None and path.intersects_bbox(inner, filled=True)
+
+
 CASES = [p.stem for p in SHIPPED]
 
 
@@ -120,10 +147,14 @@ def _problems(figure):
         labelled = [(f"annotation {t.get_text()!r}", t.get_window_extent(renderer)) for t in covering]
         if ax.get_legend() is not None:
             labelled.append(("legend", ax.get_legend().get_window_extent(renderer)))
+        filled = _filled(ax)
         for what, box in labelled:
             for line in ax.lines:
                 if line.get_visible() and _covers_line(box, line):
                     problems.append(f"{what} covers the line {line.get_label()!r}")
+            for area, path in filled:
+                if _covers_area(box, path, ax):
+                    problems.append(f"{what} sits on the {area}")
         for axis in (ax.xaxis, ax.yaxis):
             ticks = _tick_labels(axis)
             if ticks and not re.search(r"\S \[[^\]]+\]$", axis.label.get_text()):
@@ -133,7 +164,7 @@ def _problems(figure):
             if axis.get_offset_text().get_text():
                 problems.append(f"offset text {axis.get_offset_text().get_text()!r}")
             for t in ticks:
-                if re.search(r"\d{5}", t.get_text()):
+                if re.match(r"\D*\d{4}", t.get_text()):  # four digits before any separator or point
                     problems.append(f"tick label {t.get_text()!r} has no thousands separator")
     return problems
 
@@ -158,9 +189,18 @@ def test_figures_show_only_what_the_case_moved(shipped_runs):
 
 @pytest.mark.parametrize(
     ("value", "text"),
-    [(25000.0, "25,000"), (-492443.0, "\N{MINUS SIGN}492,443"), (9999.0, "9999"), (1234567.5, "1,234,567.5")],
+    [
+        (25000.0, "25,000"),
+        (-492443.0, "\N{MINUS SIGN}492,443"),
+        (9999.0, "9,999"),
+        (5000.0, "5,000"),
+        (999.0, "999"),
+        (-1500.0, "\N{MINUS SIGN}1,500"),
+        (1234567.5, "1,234,567.5"),
+    ],
 )
-def test_thousands_separators_from_ten_thousand(value, text):
+def test_thousands_separators_from_a_thousand_as_the_text_writes_them(value, text):
+    """As the answers write numbers (``2,000 ft``), so that one axis does not read 5000 then 10,000."""
     formatter = plots.Thousands()
     formatter.set_locs([value - 1, value, value + 1])
     assert formatter(value) == text
@@ -207,6 +247,96 @@ def test_format_writes_figures_that_open(cli, tmp_path, fmt):
             assert _pdf_opens(data), figure
 
 
+def _inked(rgb: np.ndarray) -> float:
+    """The share of pixels a figure draws on: not white (nor transparent), of an RGB(A) image in [0, 1]."""
+    drawn = np.min(rgb[..., :3], axis=2) < 0.98
+    if rgb.shape[-1] == 4:
+        drawn &= rgb[..., 3] > 0
+    return float(np.mean(drawn))
+
+
+def _pdf_rendered(path, tmp_path) -> tuple[int, tuple[int, int], float] | None:
+    """``(pages, (width, height) in pixels at 72 dpi, inked share)`` of a PDF as poppler renders
+    it (``pdfinfo``, ``pdftoppm``: Debian's poppler-utils, which ``.ci/run`` installs); None if
+    poppler cannot read it."""
+    import shutil
+    import subprocess
+
+    from matplotlib.image import imread
+
+    if not (shutil.which("pdftoppm") and shutil.which("pdfinfo")):
+        pytest.fail("no pdftoppm/pdfinfo on PATH: apt-get install poppler-utils (.ci/run does)")
+    info = subprocess.run(["pdfinfo", str(path)], capture_output=True, text=True)
+    stem = tmp_path / f"{path.stem}-poppler"
+    drawn = subprocess.run(
+        ["pdftoppm", "-r", "72", "-png", "-singlefile", str(path), str(stem)], capture_output=True
+    )
+    if info.returncode or drawn.returncode:
+        return None
+    pages = int(re.search(r"^Pages:\s+(\d+)", info.stdout, re.M).group(1))
+    image = imread(stem.with_suffix(".png"))
+    return pages, (image.shape[1], image.shape[0]), _inked(image)
+
+
+SVG_DRAWN = """new Promise(done => {
+  const img = document.getElementById('figure');
+  const go = () => {
+    if (!img.naturalWidth) return done(null);
+    const canvas = document.createElement('canvas');
+    canvas.width = img.naturalWidth;
+    canvas.height = img.naturalHeight;
+    const pen = canvas.getContext('2d');
+    pen.drawImage(img, 0, 0);
+    const d = pen.getImageData(0, 0, canvas.width, canvas.height).data;
+    let inked = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (d[i + 3] > 0 && Math.min(d[i], d[i + 1], d[i + 2]) < 250) inked++;
+    }
+    done([canvas.width, canvas.height, inked / (canvas.width * canvas.height)]);
+  };
+  if (img.complete) go(); else { img.onload = go; img.onerror = () => done(null); }
+})"""
+"""An SVG drawn by Chromium as an image, then onto a canvas: ``[width, height, inked share]``,
+or null if it does not load. (A data URL, so that the canvas may be read back.)"""
+
+
+def _svg_rendered(browser, data: bytes, tmp_path) -> tuple[int, int, float] | None:
+    import base64
+
+    page = tmp_path / "svg.html"
+    page.write_text(f'<img id="figure" src="data:image/svg+xml;base64,{base64.b64encode(data).decode()}">')
+    drawn = browser.evaluate(page.resolve().as_uri(), SVG_DRAWN)
+    return None if drawn is None else (int(drawn[0]), int(drawn[1]), float(drawn[2]))
+
+
+@pytest.mark.parametrize(("fmt", "dpi"), [("pdf", 72), ("svg", 96)])
+def test_svg_and_pdf_figures_render_as_their_png(cli, tmp_path, fmt, dpi):
+    """Each vector figure, rendered by a real reader (poppler for PDF at 72 dpi, Chromium for SVG
+    at its 96 px an inch), has one page of the PNG's size at that dpi and draws as much ink; a
+    truncated file does not render."""
+    from matplotlib.image import imread
+
+    assert cli("glider", "--format", fmt, "--out", fmt).exit_code == 0
+    assert cli("glider", "--dpi", str(dpi), "--out", "png").exit_code == 0
+    from tests.reports.chromium import Browser
+
+    with Browser() if fmt == "svg" else contextlib.nullcontext() as browser:
+        for png in sorted((tmp_path / "png").glob("*.png")):
+            expected = imread(png)
+            figure = tmp_path / fmt / png.with_suffix(f".{fmt}").name
+            data = figure.read_bytes()
+            if fmt == "pdf":
+                pages, size, inked = _pdf_rendered(figure, tmp_path)
+                broken = tmp_path / "broken.pdf"
+                broken.write_bytes(data[: len(data) // 2])
+                assert pages == 1 and _pdf_rendered(broken, tmp_path) is None
+            else:
+                *size, inked = _svg_rendered(browser, data, tmp_path)
+                assert _svg_rendered(browser, data[: len(data) // 2], tmp_path) is None
+            assert abs(size[0] - expected.shape[1]) <= 1 and abs(size[1] - expected.shape[0]) <= 1, figure
+            assert 0.02 < inked == pytest.approx(_inked(expected), rel=0.15), figure
+
+
 def test_dpi_sets_the_size_of_a_png(cli, tmp_path):
     import struct
 
@@ -251,3 +381,111 @@ def test_the_rules_catch_what_they_forbid():
     assert "axis label '' is not 'name [unit]'" in problems
     assert "has no thousands separator" in problems or "offset text" in problems
     assert not _problems(plots.tidy(flightsim.glider().figures()["trajectory"]))
+
+
+def test_the_rules_catch_text_on_a_band_or_a_filled_area():
+    """A label on an ``axvspan`` band, a legend on a ``fill_between`` area, a note on a bar."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(6.0, 4.0))
+    band, area = figure.subplots(2, 1)
+    band.axvspan(0.4, 0.6, color="C1", alpha=0.2, label="the band")
+    band.text(0.5, 0.5, "on the band", ha="center", transform=band.transAxes)
+    band.bar([0.1], [1.0], width=0.1, label="a bar")
+    band.text(0.1, 0.5, "on the bar", ha="center")
+    band.set_xlim(0.0, 1.0)
+    area.fill_between([0.0, 1.0], [0.0, 0.0], [1.0, 1.0], color="C2", label="the area")
+    area.legend(loc="center")
+    area.set_xlim(-1.0, 2.0)
+    problems = "\n".join(_problems(figure))
+    assert "annotation 'on the band' sits on the patch 'the band'" in problems
+    assert "annotation 'on the bar' sits on the patch" in problems
+    assert "legend sits on the band 'the area'" in problems
+    band.texts[0].set_x(0.8)  # moved off the band: no longer reported
+    assert "'on the band' sits" not in "\n".join(_problems(figure))
+
+
+def test_the_cl_sweep_zooms_on_the_optimum_where_the_two_best_cls_are_told_apart(shipped_runs):
+    result = _result(shipped_runs, CONFIGS / "glider_cl_sweep.yaml")
+    figure = result.figures()["range_vs_cl"]
+    _drawn(figure)
+    whole, zoom = figure.axes
+    best, analytic = result.results["best_cl"], result.results["analytic_best_cl"]
+    apart = {
+        ax: abs(ax.transData.transform((best, 0))[0] - ax.transData.transform((analytic, 0))[0])
+        for ax in (whole, zoom)
+    }
+    assert (
+        apart[whole] < 10.0 < 50.0 < apart[zoom]
+    )  # a pixel row of the page cannot tell them apart; the zoom can
+    low, high = zoom.get_xlim()
+    assert low < min(best, analytic) and max(best, analytic) < high and high - low < 0.2
+    named = {t.get_text() for t in zoom.texts}
+    assert named == {f"best CL = {best:.4f}", f"CL* = {analytic:.4f}"}
+
+
+SWEPT = ["glider_height_cl_grid", "glider_monte_carlo", "b727_beta_dispersion"]
+
+
+@pytest.mark.parametrize("stem", SWEPT)
+def test_results_on_the_axes_are_named_in_words_with_their_symbol(shipped_runs, stem):
+    """Each result a sweep or dispersion plots is named by its model's table (a State), not
+    spelt out from its column name (``x_touchdown_ft`` read as ``x touchdown [ft]``)."""
+    result = _result(shipped_runs, CONFIGS / f"{stem}.yaml")
+    states = plots._states(result.case)
+    shown = list(result.study.data.shown)
+    numeric = [r for r in shown if result.study.data.columns[r].dtype != bool]
+    for name in shown:
+        assert plots.label(name, states) != plots.label(name), f"{name} is named from its column"
+    (figure,) = result.figures().values()
+    labels = {a.get_xlabel() for a in figure.axes} | {a.get_ylabel() for a in figure.axes}
+    assert {plots.label(n, states) for n in numeric} <= labels
+
+
+def test_the_gliders_results_read_as_a_textbook_names_them(shipped_runs):
+    states = plots._states(_result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").case)
+    assert plots.label("x_touchdown_ft", states) == "touchdown range x [ft]"
+    assert plots.label("t_touchdown_s", states) == "time of touchdown t [s]"
+    figure = _result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").figures()["dispersion"]
+    assert "P(reaches the land) = 1.000 (2,000 of 2,000)" in figure._suptitle.get_text()
+    ranges = _result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").study.data.columns["x_touchdown_ft"]
+    legend = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    assert f"p50 = {np.percentile(ranges, 50):,.6g} ft" in legend  # the percentiles with their unit
+
+
+def test_distances_of_hundreds_of_thousands_of_feet_are_read_in_nautical_miles_too(shipped_runs):
+    def nmi(figure):
+        return sorted(
+            child.get_ylabel() or child.get_xlabel()
+            for ax in figure.axes
+            for child in ax.child_axes
+            if "[nmi]" in (child.get_ylabel() + child.get_xlabel())
+        )
+
+    long = _result(shipped_runs, CONFIGS / "b727_beta.yaml").figures()
+    assert nmi(long["displacements_vs_time"]) == ["lateral displacement y [nmi]", "range x [nmi]"]
+    assert nmi(long["range_vs_altitude"]) == ["range x [nmi]"]
+    _drawn(long["displacements_vs_time"])  # a secondary axis takes its limits when drawn
+    (axes,) = long["displacements_vs_time"].axes[:1]
+    (right,) = axes.child_axes
+    feet = axes.get_ylim()[1]
+    assert right.get_ylim()[1] == pytest.approx(feet * 0.3048 / 1852.0, rel=1e-12)
+    short = _result(shipped_runs, CONFIGS / "b727_alpha.yaml").figures()
+    assert nmi(short["displacements_vs_time"]) == [] == nmi(short["range_vs_altitude"])
+
+
+def test_b727_titles_name_the_sources_case_and_what_it_moved_in_symbols(shipped_runs):
+    for stem, moved in (
+        ("b727_alpha", "case (a), from trim, α0 = 0.1 rad"),
+        ("b727_beta", "case (b), from trim, β0"),
+    ):
+        for name, figure in _result(shipped_runs, CONFIGS / f"{stem}.yaml").figures().items():
+            title = figure._suptitle.get_text()
+            assert title.startswith(f"Boeing 727, {moved}"), (name, title)
+            assert "_" not in title and "b727" not in title
+    doublet = _result(shipped_runs, CONFIGS / "b727_elevator_doublet.yaml").figures()
+    assert (
+        doublet["angles_rates_vs_time"]
+        ._suptitle.get_text()
+        .startswith("Boeing 727 from trim, elevator doublet")
+    )
