@@ -36,9 +36,18 @@ def figures(case, study, title: str) -> dict:
     for name in run.autopilot.engaged:
         measured = study.results["autopilot"][name]["nonlinear"]
         found[f"autopilot_{name}.png"] = lambda name=name, measured=measured: loop_figure(
-            run, name, _window(run, measured), title=f"{title}: the {ap.NAMES[name]}"
+            run, name, _window(run, measured), title=f"{title}: the {ap.NAMES[name]}{_command(run, name)}"
         )
     return found
+
+
+def _command(run, name: str) -> str:
+    """``, θc step to 0.05 rad at 1 s``: the loop's command, unless another loop gives it."""
+    loop = getattr(run.autopilot, name)
+    if not hasattr(loop, "command") or (name == "bank" and run.autopilot.heading.enabled):
+        return ""
+    state = BY_COLUMN[ap.MEASURED[name]]
+    return f", {state.glyph or state.symbol}c {loop.command.describe('rad')}"
 
 
 def _window(run, measured: dict) -> float:
