@@ -31,19 +31,23 @@ _BOUNDS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
 
 Reader = Callable[[type, object, tuple[str, ...]], Any]
 READERS: dict[type, Reader] = {}
+WANTS_DEFAULT: set[Reader] = set()
 """Readers of the types whose YAML form is not a mapping of their fields (see :func:`reads`)."""
 
 
-def reads(kind: type) -> Callable[[Reader], Reader]:
+def reads(kind: type, *, with_default: bool = False) -> Callable[[Reader], Reader]:
     """Register the decorated ``reader(cls, value, path)`` as the way ``kind`` and its subclasses are read.
 
     ``cls`` is the annotated type being read (``kind`` or a subclass), ``value`` the data read
     from YAML and ``path`` its key path; the reader returns an instance or raises
-    :class:`Invalid`.
+    :class:`Invalid`. With ``with_default`` it is called ``reader(cls, value, path, default)``,
+    ``default`` the field's default (the record that keys missing from ``value`` come from).
     """
 
     def register(reader: Reader) -> Reader:
         READERS[kind] = reader
+        if with_default:
+            WANTS_DEFAULT.add(reader)
         return reader
 
     return register
@@ -181,7 +185,7 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
         raise Invalid(path, f"must be {expected(kind)}, got {describe(value)}")
     reader = reader_of(kind)
     if reader is not None:
-        return reader(kind, value, path)
+        return reader(kind, value, path, default) if reader in WANTS_DEFAULT else reader(kind, value, path)
     if origin is Literal:
         choices = get_args(kind)
         if value in choices and type(value) is type(choices[0]):

@@ -2,9 +2,9 @@
 
 The measures of a step response (:mod:`flightsim.analysis.lti` gives them exactly for a linear
 system) read off samples, so that a nonlinear flight and its linear model are measured alike.
-The command is a schedule's samples: a command that ends where it started (held, a pulse or a
-doublet) makes the loop a regulator, and its band is 2 % of the largest error instead of 2 %
-of the step.
+The command is a schedule's samples: a command that ends where the response started (held at
+the initial state, a pulse or a doublet) makes the loop a regulator, and its band is 2 % of the
+largest error instead of 2 % of the step.
 """
 
 from __future__ import annotations
@@ -26,7 +26,9 @@ def metrics(
     Returns
     -------
     dict
-        ``step`` (last command minus first); ``t_change_s`` (the command's last change, from
+        ``step`` (the last command minus the initial response: a command held from the
+        start, away from where the response starts, is a step at t = 0); ``t_change_s`` (the
+        command's last change, from
         which the settling time counts; the start for a regulator); ``overshoot_pct`` (past
         the final command, in % of the step; None without a step); ``rise_time_s`` (10 to
         90 % of the step after its first change; None without a step or if never reached);
@@ -40,7 +42,7 @@ def metrics(
     changes = np.flatnonzero(np.diff(command) != 0.0)
     k0 = int(changes[-1]) + 1 if changes.size else 0
     start = int(changes[0]) + 1 if changes.size else 0
-    step = 0.0 if regulator else float(command[-1] - command[0])
+    step = 0.0 if regulator else float(command[-1] - response[0])
     if regulator:
         k0 = start = 0
     peak = int(np.argmax(np.abs(error)))
@@ -57,7 +59,7 @@ def metrics(
     if step != 0.0:
         past = np.sign(step) * (response[start:] - command[-1])
         found["overshoot_pct"] = float(max(0.0, past.max()) / abs(step) * 100.0)
-        found["rise_time_s"] = _rise(t[start:], np.sign(step) * (response[start:] - command[0]) / abs(step))
+        found["rise_time_s"] = _rise(t[start:], np.sign(step) * (response[start:] - response[0]) / abs(step))
         width = band * abs(step)
     else:
         width = band * abs(error[peak])

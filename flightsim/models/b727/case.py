@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import json
+from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
 from flightsim.cases import Case, Dispersion, Expectations, FlightCase, Simulation, Sweep
 from flightsim.cases.inputs import controls
+from flightsim.models import loops
 from flightsim.models.b727.autopilot import LOOPS, Autopilot
 from flightsim.models.b727.equations import B727Initial, B727Inputs, B727Params
 from flightsim.models.b727.linear import DEFAULT_PAIRS, parse_pair
 from flightsim.models.b727.trim import Trim
-from flightsim.schema import Invalid, Record, param, reads
+from flightsim.schema import Invalid, Record, build, describe, param, reads
 
 SOURCE_NAMES = {
     "delta_theta": "elevator_rad",
@@ -32,6 +36,64 @@ SOURCE_NAMES = {
 @reads(B727Inputs)
 def _inputs(cls: type, value: object, path: tuple[str, ...]) -> B727Inputs:
     return controls(cls, value, path, aliases=SOURCE_NAMES)
+
+
+TUNED_PLANTS = {"pitch": ("elevator_rad", "theta_rad"), "bank": ("aileron_rad", "phi_rad")}
+"""The plant ``tune-pid`` must have tuned a loop's gains on: the loop's surface and state."""
+MAX_SUMMARY_BYTES = 10_000_000
+
+
+@reads(loops.Pid, with_default=True)
+def _gains(cls: type, value: object, path: tuple[str, ...], default: object = None) -> loops.Pid:
+    """A loop's gains as written (keys left out keep the loop's defaults), or ``{from: SUMMARY}``:
+    the tuned gains of a ``tune-pid`` run (its ``summary.json``, a path relative to the working
+    directory), ``derivative`` beside."""
+    base = default if isinstance(default, cls) else None
+    if not isinstance(value, Mapping) or "from" not in value:
+        return build(cls, value, path, base=base)
+    extra = sorted(set(map(str, value)) - {"from", "derivative"})
+    if extra:
+        raise Invalid((*path, extra[0]), "cannot go with `from` (the gains are the tune-pid run's)")
+    source = value["from"]
+    if not isinstance(source, str):
+        raise Invalid((*path, "from"), f"must be the path of a tune-pid summary.json, got {describe(source)}")
+    tuned = _tuned(Path(source), (*path, "from"), path[-2] if len(path) >= 2 else "")
+    derivative = {"derivative": value["derivative"]} if "derivative" in value else {}
+    return build(cls, {**tuned, **derivative}, path, base=base)
+
+
+def _tuned(file: Path, path: tuple[str, ...], loop: str) -> dict:
+    """The gains ``results.tuned.gains`` of a tune-pid ``summary.json``, on the loop's own plant."""
+    try:
+        if file.stat().st_size > MAX_SUMMARY_BYTES:
+            raise Invalid(
+                path, f"names {file}, over {MAX_SUMMARY_BYTES:,} bytes: not a tune-pid summary.json"
+            )
+        summary = json.loads(file.read_text(encoding="utf-8"))
+    except OSError as err:
+        raise Invalid(path, f"cannot read {file}: {err.strerror or err}") from None
+    except (ValueError, UnicodeDecodeError):
+        raise Invalid(path, f"names {file}, which is not JSON (a tune-pid summary.json)") from None
+    results = summary.get("results") if isinstance(summary, Mapping) else None
+    if not isinstance(results, Mapping) or not isinstance(results.get("plant"), Mapping):
+        raise Invalid(path, f"names {file}, which is not the summary.json of a tune-pid run")
+    plant = results["plant"]
+    given, wanted = TUNED_PLANTS.get(loop, (None, None))
+    if loop in TUNED_PLANTS and (plant.get("model"), plant.get("input"), plant.get("output")) != (
+        "b727",
+        given,
+        wanted,
+    ):
+        on = f"{plant.get('output')} / {plant.get('input')} of {plant.get('model') or 'a polynomial plant'}"
+        raise Invalid(
+            path,
+            f"names gains tuned on {on}; the {loop} hold needs them tuned on "
+            f"plant: {{model: b727, input: {given}, output: {wanted}}}",
+        )
+    gains = (results.get("tuned") or results.get("initial") or {}).get("gains")
+    if not isinstance(gains, Mapping):
+        raise Invalid(path, f"names {file}, which holds no gains")
+    return {key: gains[key] for key in ("kp", "ki", "kd", "n") if key in gains}
 
 
 @dataclass(frozen=True)

@@ -317,3 +317,54 @@ def test_the_api_engages_the_loops_as_the_command_line_does():
     assert held.timeseries["theta_command_rad"][0] == 0.02
     with pytest.raises(ValueError, match="`autopilot` must be one of 'pitch', 'heading', got 'roll'"):
         flightsim.b727(autopilot="roll")
+
+
+def test_gains_are_taken_from_a_tune_pid_run(cli, tmp_path):
+    plant = [
+        "--set",
+        "plant.model=b727",
+        "--set",
+        "plant.input=elevator_rad",
+        "--set",
+        "plant.output=theta_rad",
+    ]
+    tuned = cli("tune-pid", *plant, "--no-plots", "--out", "tp")
+    assert tuned.exit_code == 1  # the specification cannot be met; the best compromise is tuned
+    gains = json.loads((tmp_path / "tp" / "summary.json").read_text())["results"]["tuned"]["gains"]
+    case = flightsim.load(
+        {"model": "b727", "autopilot": {"pitch": {"enabled": True, "gains": {"from": "tp/summary.json"}}}}
+    )
+    got = case.autopilot.pitch.gains
+    assert (got.kp, got.ki, got.kd, got.n) == (gains["kp"], gains["ki"], gains["kd"], gains["n"])
+
+
+@pytest.mark.parametrize(
+    "content, words",
+    [
+        (None, "`autopilot.pitch.gains.from` cannot read missing.json: No such file or directory"),
+        ("not json", "`autopilot.pitch.gains.from` names summary.json, which is not JSON"),
+        ('{"results": {"meets_spec": true}}', "which is not the summary.json of a tune-pid run"),
+        (
+            '{"results": {"plant": {"model": "b727", "input": "aileron_rad", "output": "phi_rad"}}}',
+            "names gains tuned on phi_rad / aileron_rad of b727; the pitch hold needs them tuned on "
+            "plant: {model: b727, input: elevator_rad, output: theta_rad}",
+        ),
+    ],
+)
+def test_gains_from_anything_but_the_loops_own_tune_pid_run_are_refused(content, words, cli, tmp_path):
+    name = "missing.json" if content is None else "summary.json"
+    if content is not None:
+        (tmp_path / name).write_text(content)
+    result = cli(
+        "b727", "--autopilot", "pitch", "--set", f"autopilot.pitch.gains.from={name}", "--out", "bad"
+    )
+    assert result.exit_code == 2, result.output
+    assert words in result.stderr
+    assert not (tmp_path / "bad").exists()
+
+
+def test_gains_written_in_part_keep_the_loops_own_defaults():
+    case = flightsim.load({"model": "b727", "autopilot": {"pitch": {"enabled": True, "gains": {"kp": 2.0}}}})
+    assert case.autopilot.pitch.gains == dataclasses.replace(ap.PITCH_GAINS, kp=2.0)
+    bank = flightsim.load({"model": "b727", "autopilot": {"bank": {"gains": {"derivative": "measurement"}}}})
+    assert bank.autopilot.bank.gains == dataclasses.replace(ap.BANK_GAINS, derivative="measurement")
