@@ -76,7 +76,8 @@ class Rendering:
 
 class Thousands(ScalarFormatter):
     """Plain tick labels, never an offset or a ``1e6`` multiplier, with thousands separators from
-    10,000 up (``25,000``, ``-492,443``); smaller numbers as matplotlib writes them."""
+    1,000 up as the answers write numbers (``5,000``, ``25,000``, ``-492,443``); smaller numbers
+    as matplotlib writes them."""
 
     def __init__(self):
         super().__init__(useOffset=False, useMathText=False)
@@ -84,7 +85,7 @@ class Thousands(ScalarFormatter):
 
     def __call__(self, x, pos=None) -> str:
         text = super().__call__(x, pos)
-        if abs(x) < 1e4:
+        if abs(x) < 1e3:
             return text
         whole, dot, fraction = text.partition(".")
         return re.sub(r"(\d)(?=(\d{3})+$)", r"\1,", whole) + dot + fraction
@@ -231,11 +232,13 @@ _UNITS = {
 
 
 def label(name: str, states=()) -> str:
-    """Axis label from a column name whose suffix is its unit, in words.
+    """Axis label of a column name, in words with its symbol and unit.
 
-    ``x_touchdown_ft`` -> ``x touchdown [ft]``; a name ending in a state's column takes the
-    state's label: ``final_y_ft`` -> ``final lateral displacement y [ft]``, ``initial.h_ft``
-    -> ``initial altitude h [ft]``.
+    A name that is (or ends in) the column of one of ``states`` (a model's named results and
+    states, :func:`_states`) takes its label: ``x_touchdown_ft`` -> ``touchdown range x [ft]``,
+    ``final_y_ft`` -> ``final lateral displacement y [ft]``, ``initial.h_ft`` -> ``initial
+    altitude h [ft]``. Any other is spelt out from the name, its suffix read as the unit
+    (``x_touchdown_ft`` -> ``x touchdown [ft]``): a name a model should add to its table.
     """
     name = name.replace(".", "_")
     for state in states:
@@ -315,10 +318,13 @@ def histograms(
     for ax, (name, values) in zip(axes, columns.items(), strict=True):
         valid = values[~np.isnan(values)]
         ax.hist(valid, bins=bins, color="C0", alpha=0.8)
+        unit = label(name, states).rpartition(" [")[2].rstrip("]")
+        unit = "" if unit == "-" else " " + unit
         if valid.size:
             for p, style in ((5, ":"), (50, "--"), (95, ":")):
                 at = np.percentile(valid, p)
-                ax.axvline(at, color=MARK, linestyle=style, linewidth=1.0, label=f"p{p} = {at:,.6g}")
+                text = f"p{p} = {at:,.6g}{unit}".replace("-", "\N{MINUS SIGN}")
+                ax.axvline(at, color=MARK, linestyle=style, linewidth=1.0, label=text)
             if name in (limits or {}):
                 value, text = limits[name]
                 ax.axvline(value, color=LAND, linewidth=2.0, label=text)
@@ -380,14 +386,15 @@ def _words(name: str, states) -> str:
 
 
 def _states(case) -> tuple:
-    """The model's states, then its parameters as states would be named (``cl`` as ``lift
-    coefficient CL [-]``, from the field's unit and description): what a swept key is labelled by."""
+    """The model's named results and states, then its parameters as states would be named (``cl``
+    as ``lift coefficient CL [-]``, from the field's unit and description): what a result and a
+    swept key are labelled by."""
     import dataclasses
 
     from flightsim import models
 
     ode = models.get(case.model).ode
-    named = [] if ode is None else list(ode.states)
+    named = [] if ode is None else [*ode.result_names, *ode.states]  # a result's own name first
     parameters = getattr(case, "parameters", None)
     for f in dataclasses.fields(parameters) if dataclasses.is_dataclass(parameters) else ():
         doc = re.split(r"\s*[(;,]", f.metadata.get("doc", ""))[0].strip()

@@ -10,7 +10,7 @@ from flightsim.cases import Simulation
 from flightsim.cases.ensembles import Axis
 from flightsim.cases.yamlsafe import MAX_BYTES, parse_yaml, read_yaml
 from flightsim.errors import CaseError, IntegrationError
-from flightsim.integrate import Settings, simulate
+from flightsim.integrate import Settings, pace, simulate
 from flightsim.limits import MAX_STEPS
 from flightsim.schema import Invalid, describe
 from tests.conftest import files_under
@@ -96,6 +96,33 @@ def test_the_wall_time_guard_stops_a_slow_case():
         simulate(slow, [1.0], None, Settings(100.0, 1.0, max_wall_time_s=0.2), names=("x",))
 
 
+@pytest.mark.parametrize("setting", ["parameters.cd0=1e6", "parameters.k_aero_per_ft=1e10"])
+def test_a_stiff_glider_stops_after_two_pace_windows(cli, tmp_path, broken_rhs, setting):
+    # Drag relaxes the speed within milliseconds: RK45's steps are held to its stability limit
+    # and would need 1e7 (cd0) to 6e9 (k_aero) evaluations to reach t_final = 3600 s.
+    from flightsim import models
+
+    rhs, calls = models.get("glider").ode.rhs, []
+
+    def counted(t, y, p):
+        calls.append(None)
+        return rhs(t, y, p)
+
+    broken_rhs("glider", counted)
+    stderr = clean(cli("glider", "--set", setting), 3)
+    assert "the last 50,000 evaluations advanced t by " in stderr
+    assert "reaching t_final = 3600 s takes about " in stderr
+    assert "over the 5,000,000 a case may take (stiff? simulation.method: Radau" in stderr
+    assert len(calls) == 2 * pace.WINDOW - 1  # stopped by its evaluations, not by the clock
+    assert files_under(tmp_path) == []
+
+
+def test_the_stiff_glider_runs_with_the_method_the_message_suggests(cli):
+    stdout = cli("glider", "--set", "parameters.cd0=1e6", "--set", "simulation.method=Radau", "--no-plots")
+    assert stdout.exit_code == 0, stdout.stderr
+    assert "still airborne at t = 3600 s" in stdout.stdout
+
+
 def test_zero_atol_with_a_zero_state_says_why_not_t_nan(cli):
     stderr = clean(cli("glider", "--set", "simulation.rtol=1e-13", "--set", "simulation.atol=0"), 3)
     assert "nan" not in stderr and "atol" in stderr
@@ -141,3 +168,16 @@ def test_a_tune_over_the_evaluation_budget_is_refused_before_the_run(cli, tmp_pa
     stderr = clean(cli("tune-pid", "--set", "tuning.starts=100", "--set", "tuning.max_evaluations=100000"), 2)
     assert "`tuning.max_evaluations` gives up to 10,100,000 closed-loop evaluations over 101 starts" in stderr
     assert files_under(tmp_path) == []
+
+
+@pytest.mark.parametrize("t_final", [1.0, 10.0, 600.0, 1500.0, 3600.0, 12345.678, 1e5])
+@pytest.mark.parametrize("key", ["max_step", "output_step"])
+def test_the_smallest_step_a_refusal_names_is_allowed(t_final, key):
+    import re
+
+    with pytest.raises(Invalid) as err:
+        Simulation(t_final=t_final, **{key: t_final * 1e-9})
+    smallest = float(re.search(rf"so {key} must be >= (\S+) s", str(err.value)).group(1))
+    Simulation(t_final=t_final, **{key: smallest})  # what the message names runs
+    with pytest.raises(Invalid):
+        Simulation(t_final=t_final, **{key: smallest * (1 - 1e-2)})  # and it is (nearly) the least

@@ -35,5 +35,6 @@ MODEL = Model(
         batch_result_kinds=study.BATCH_RESULT_KINDS,
         limits=study.limits,
         kernel="flightsim.models.glider.kernel",
+        result_names=text.RESULTS,
     ),
 )
