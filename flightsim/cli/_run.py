@@ -149,13 +149,13 @@ def cluster(scheduler: str | None, workers: int | None):
         raise click.UsageError(
             "--scheduler and --workers exclude each other: an existing cluster, or a local one."
         )
-    try:
-        from flightsim.integrate import distributed
-    except ImportError:
-        fail("--scheduler and --workers need Dask: pip install 'flightsim[distributed]'.", EXIT_BAD_INPUT)
+    from flightsim.integrate import distributed
+
     stack = contextlib.ExitStack()
     try:
         stack.enter_context(distributed.cluster(scheduler, workers))
+    except ImportError as err:  # Dask is an optional extra
+        fail(str(err), EXIT_BAD_INPUT)
     except (OSError, TimeoutError) as err:
         fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
     return stack

@@ -66,8 +66,18 @@ def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterato
     ``scheduler`` is an address such as ``tcp://10.0.0.5:8786``; without it a local cluster of
     ``workers`` single-threaded worker processes is started, and stopped on leaving. Yields the
     ``dask.distributed.Client``.
+
+    Raises
+    ------
+    ImportError
+        Dask is not installed; the message says how to install it.
     """
-    from dask.distributed import Client, LocalCluster
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise ImportError(
+            "--scheduler and --workers need Dask: pip install 'flightsim[distributed]'."
+        ) from None
 
     local = None
     if scheduler is None:
