@@ -24,8 +24,6 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -33,7 +31,7 @@ import time
 import numpy as np
 
 from benchmarks import bench_batch, bench_scale
-from benchmarks._timing import Verdicts
+from benchmarks._timing import Verdicts, time_command
 from flightsim.cases import Simulation
 from flightsim.models.glider import equations as model
 from flightsim.models.glider import study as glide
@@ -87,17 +85,6 @@ def compared_with_the_peer(verdicts: Verdicts) -> None:
     verdicts.at_most("compiled kernel / compiled peer, CPU per case", ours_cpu / peer_cpu, 1.5)
 
 
-def timed_process(command: list[str], repeat: int = 3) -> float:
-    with tempfile.TemporaryDirectory() as work:
-        subprocess.run(command, cwd=work, check=True, capture_output=True)  # warm-up (numba's cache)
-        times = []
-        for _ in range(repeat):
-            started = time.perf_counter()
-            subprocess.run(command, cwd=work, check=True, capture_output=True)
-            times.append(time.perf_counter() - started)
-    return statistics.median(times)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loop-cases", type=int, default=500, help="cases the solve_ivp loop is timed on")
@@ -132,7 +119,8 @@ def main() -> None:
     step = (CL_RANGE[1] - CL_RANGE[0]) / (N - 1)
     command = [flightsim, "glider", "--sweep-cl", f"{CL_RANGE[0]}:{CL_RANGE[1]}:{step!r}"]
     for kernel in ("compiled", "numpy"):
-        process_s = timed_process([*command, "--set", f"simulation.kernel={kernel}"])
+        with tempfile.TemporaryDirectory() as work:  # the warm-up run fills numba's cache
+            process_s = time_command([*command, "--set", f"simulation.kernel={kernel}"], 3, cwd=work)
         print(
             f"whole flightsim glider --sweep-cl process, {N:,} CLs, {kernel}: {process_s:.2f} s (median of 3)"
         )

@@ -96,6 +96,10 @@ LOOPS = {"pitch": "elevator_rad", "bank": "aileron_rad", "heading": None, "yaw_d
 """Each loop and the surface it drives (the heading hold drives the bank hold's command)."""
 NAMES = {"pitch": "pitch hold", "bank": "bank hold", "heading": "heading hold", "yaw_damper": "yaw damper"}
 MEASURED = {"pitch": "theta_rad", "bank": "phi_rad", "heading": "psi_rad", "yaw_damper": "r_radps"}
+COMMANDS = {"pitch": "theta_command_rad", "bank": "phi_command_rad", "heading": "psi_command_rad"}
+"""The timeseries column of each loop's command; the yaw damper's is zero yaw rate."""
+SURFACES = {"pitch": "elevator", "bank": "aileron", "yaw_damper": "rudder"}
+"""The key of each loop's actuator in its section (the heading hold has none)."""
 
 
 @dataclass(frozen=True)
@@ -178,23 +182,14 @@ class ClosedLoop:
         for name, states in layout(self.autopilot).items():
             slots[name] = tuple(range(k, k + len(states)))
             k += len(states)
+        actuators = {}
+        for name, key in SURFACES.items():
+            a = getattr(getattr(self.autopilot, name), key)
+            if self.linear is not None:  # the same servo without limits
+                a = block.Actuator(limit_rad=np.inf, rate_radps=np.inf, tau_s=a.tau_s)
+            actuators[name] = a
         object.__setattr__(self, "slots", slots)
-
-    def actuator(self, a: block.Actuator) -> block.Actuator:
-        """``a``, or for the linear closed loop the same servo without limits."""
-        if self.linear is None:
-            return a
-        return block.Actuator(limit_rad=np.inf, rate_radps=np.inf, tau_s=a.tau_s)
-
-
-class Held:
-    """Controls held at given values: what the aircraft's right-hand side calls ``inputs(t)``."""
-
-    def __init__(self, controls):
-        self.controls = controls
-
-    def __call__(self, t):
-        return self.controls
+        object.__setattr__(self, "actuators", actuators)  # each loop's, as this closed loop flies it
 
 
 def _pid(g, e, measured, sign, y, slots, actuator, limit=np.inf):
@@ -228,9 +223,14 @@ def signals(t, y, closed: ClosedLoop, inputs) -> dict:
     if ap.pitch.enabled:
         command = ap.pitch.command(t)
         e = command - y[model.THETA]
-        actuator = closed.actuator(ap.pitch.elevator)
         u, de, rates["pitch"] = _pid(
-            ap.pitch.gains, e, y[model.THETA], closed.signs["pitch"], y, slots["pitch"], actuator
+            ap.pitch.gains,
+            e,
+            y[model.THETA],
+            closed.signs["pitch"],
+            y,
+            slots["pitch"],
+            closed.actuators["pitch"],
         )
         found.update(theta_command_rad=command, elevator_command_rad=u)
     if ap.bank.enabled:
@@ -246,16 +246,15 @@ def signals(t, y, closed: ClosedLoop, inputs) -> dict:
             )
             found.update(psi_command_rad=psi_c, bank_wanted_rad=wanted)
         e = command - y[model.PHI]
-        actuator = closed.actuator(ap.bank.aileron)
         u, da, rates["bank"] = _pid(
-            ap.bank.gains, e, y[model.PHI], closed.signs["bank"], y, slots["bank"], actuator
+            ap.bank.gains, e, y[model.PHI], closed.signs["bank"], y, slots["bank"], closed.actuators["bank"]
         )
         found.update(phi_command_rad=command, aileron_command_rad=u)
     if ap.yaw_damper.enabled:
         yd = ap.yaw_damper
         x_w, v = y[slots["yaw_damper"][0]], y[slots["yaw_damper"][1]]
         u = yd.gain * (y[model.R] - x_w)
-        actuator = closed.actuator(yd.rudder)
+        actuator = closed.actuators["yaw_damper"]
         dr = block.deflection(actuator, v)
         rates["yaw_damper"] = [
             block.washout_rate(yd.washout_s, y[model.R], x_w),
@@ -272,7 +271,7 @@ def closed_loop_rhs(t, y, closed: ClosedLoop, inputs) -> np.ndarray:
     found = signals(t, y, closed, inputs)
     aircraft = y[: len(model.STATES)]
     if closed.linear is None:
-        dy = model.rhs(t, aircraft, closed.params, Held(found["controls"]))
+        dy = model.rhs(t, aircraft, closed.params, model.Held(found["controls"]))
     else:
         dy = closed.linear.rhs(aircraft, found["controls"])
     return np.concatenate([dy, np.array(np.broadcast_arrays(*found["rates"]))])

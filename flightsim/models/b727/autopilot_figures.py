@@ -17,7 +17,6 @@ from flightsim.models.b727 import equations as model
 from flightsim.plots import MARK, Panel, Series, legend_below, panels
 
 BY_COLUMN = {s.column: s for s in model.STATES}
-COMMANDS = {"pitch": "theta_command_rad", "bank": "phi_command_rad", "heading": "psi_command_rad"}
 MOVES = {
     "pitch": ("elevator_rad", "elevator δe [rad]"),
     "bank": ("aileron_rad", "aileron δa [rad]"),
@@ -64,7 +63,7 @@ def _limit(autopilot, name: str) -> float:
     loop = getattr(autopilot, name)
     if name == "heading":
         return loop.bank_limit_rad
-    return getattr(loop, {"pitch": "elevator", "bank": "aileron", "yaw_damper": "rudder"}[name]).limit_rad
+    return getattr(loop, ap.SURFACES[name]).limit_rad
 
 
 def loop_figure(run, name: str, t_end: float, *, title: str) -> Figure:
@@ -74,7 +73,7 @@ def loop_figure(run, name: str, t_end: float, *, title: str) -> Figure:
     state = BY_COLUMN[ap.MEASURED[name]]
     symbol = state.glyph or state.symbol
     nl, lin = run.signals, run.linear_signals
-    command = np.broadcast_to(nl.get(COMMANDS.get(name), 0.0), run.t.shape)[keep]
+    command = np.broadcast_to(nl.get(ap.COMMANDS.get(name), 0.0), run.t.shape)[keep]
     response = [
         Series(command, f"command {symbol}c", style={"color": "black", "linestyle": ":", "linewidth": 1.2}),
         Series(run[state.column][keep], NONLINEAR, style={"color": "C0"}),

@@ -100,7 +100,8 @@ def poles(closed: ap.ClosedLoop) -> dict[str, np.ndarray]:
 
 
 def fly(case):
-    """The nonlinear and the linear closed-loop flights of ``case``, and the closed loops.
+    """The nonlinear and the linear closed-loop flights of ``case``, the closed loops, the inputs
+    and the linear closed loop's poles.
 
     Raises
     ------
@@ -113,7 +114,8 @@ def fly(case):
     lin = ap.ClosedLoop(p, autopilot, found, linear_aircraft(p))
     loop_model = _loop_model(closed)
     inputs = Commanded(case.inputs, autopilot)
-    unstable = _unstable(autopilot, poles(lin))
+    found_poles = poles(lin)
+    unstable = _unstable(autopilot, found_poles)
     runs = []
     for loop, words in ((closed, "in the nonlinear flight"), (lin, "in the linear closed loop")):
         try:
@@ -122,7 +124,7 @@ def fly(case):
             if not unstable:
                 raise
             raise IntegrationError(f"{'; '.join(unstable)}; {words}, {err}") from None
-    return *runs, closed, lin, inputs
+    return *runs, closed, lin, inputs, found_poles
 
 
 def _unstable(autopilot: ap.Autopilot, found: dict) -> list[str]:
@@ -161,7 +163,7 @@ def sampled(run: Trajectory, closed: ap.ClosedLoop, inputs) -> dict:
         surface = ap.LOOPS[name]
         if surface is None:
             continue
-        actuator = closed.actuator(_actuator(closed.autopilot, name))
+        actuator = closed.actuators[name]
         v = run.y[closed.slots[name][-1]]
         found[f"{surface}_rate"] = block.servo_rate(
             actuator, found[surface.replace("_rad", "_command_rad")], v
@@ -172,21 +174,9 @@ def sampled(run: Trajectory, closed: ap.ClosedLoop, inputs) -> dict:
     return {**columns, **found}
 
 
-def _actuator(autopilot: ap.Autopilot, name: str) -> block.Actuator:
-    loop = getattr(autopilot, name)
-    return {"pitch": lambda: loop.elevator, "bank": lambda: loop.aileron, "yaw_damper": lambda: loop.rudder}[
-        name
-    ]()
-
-
-COMMANDS = {"pitch": "theta_command_rad", "bank": "phi_command_rad", "heading": "psi_command_rad"}
-"""The sampled command of each loop; the yaw damper's is zero yaw rate."""
-SURFACE_KEYS = {"pitch": "elevator", "bank": "aileron", "yaw_damper": "rudder"}
-
-
 def _measured(name: str, run: Trajectory, found: dict) -> tuple[np.ndarray, np.ndarray]:
     response = run[ap.MEASURED[name]]
-    command = found.get(COMMANDS.get(name), np.zeros_like(response))
+    command = found.get(ap.COMMANDS.get(name), np.zeros_like(response))
     return np.broadcast_to(command, response.shape), response
 
 
@@ -234,7 +224,7 @@ def loop_results(case, runs, closed, found) -> tuple[dict, list[str]]:
             "difference": _difference(nl, lin, (response, lin_response)),
         }
         if ap.LOOPS[name] is not None:
-            actuator = getattr(loop, SURFACE_KEYS[name])
+            actuator = getattr(loop, ap.SURFACES[name])
             entry["surface"] = {
                 "name": ap.LOOPS[name],
                 "limit_rad": actuator.limit_rad,
@@ -262,7 +252,7 @@ def _gains(loop) -> dict:
 
 
 def _cannot_act(name: str, actuator: block.Actuator) -> list[str]:
-    what = SURFACE_KEYS[name]
+    what = ap.SURFACES[name]
     for key, words, unit in (("limit_rad", "deflection limit", "rad"), ("rate_radps", "rate limit", "rad/s")):
         if getattr(actuator, key) == 0.0:
             return [
@@ -270,11 +260,6 @@ def _cannot_act(name: str, actuator: block.Actuator) -> list[str]:
                 f"(autopilot.{name}.{what}.{key})"
             ]
     return []
-
-
-def _plain_poles(values: np.ndarray) -> list[dict]:
-    order = np.lexsort((-values.imag, -values.real))
-    return [{"re": float(v.real), "im": float(v.imag)} for v in values[order]]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -293,16 +278,15 @@ def study(case, results_of):
     flight's usual results, to which ``autopilot`` and the closed loops' poles are added."""
     from flightsim.studies import Study
 
-    nonlinear, linear_run, closed, lin, inputs = fly(case)
+    nonlinear, linear_run, closed, lin, inputs, closed_poles = fly(case)
     found = (sampled(nonlinear, closed, inputs), sampled(linear_run, lin, inputs))
     loops, failures = loop_results(case, (nonlinear, linear_run), closed, found)
-    closed_poles = poles(lin)
     failures = _unstable(case.autopilot, closed_poles) + failures
     plane = aircraft(nonlinear)
     results = results_of(plane, case)
     results["autopilot"] = {
         **loops,
-        "closed_loop_poles": {k: _plain_poles(v) for k, v in closed_poles.items()},
+        "closed_loop_poles": {k: linear.plain_complex(v) for k, v in closed_poles.items()},
     }
     return Study(
         kind="flight",
@@ -336,7 +320,7 @@ def timeseries(case, plane: Trajectory, found, linear_run: Trajectory) -> dict:
         }
     )
     for key in (
-        *COMMANDS.values(),
+        *ap.COMMANDS.values(),
         "bank_wanted_rad",
         "elevator_command_rad",
         "aileron_command_rad",

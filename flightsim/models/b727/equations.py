@@ -168,6 +168,17 @@ class B727Inputs(Inputs):
 NO_INPUTS = B727Inputs()
 
 
+class Held:
+    """Controls held at given values ``(elevator, throttle, aileron, rudder)``, called as the
+    right-hand side calls ``inputs(t)``: the trim's and the autopilot's controls."""
+
+    def __init__(self, controls):
+        self.controls = tuple(controls)
+
+    def __call__(self, t):
+        return self.controls
+
+
 def to_inertial(cos_sin: tuple, body: tuple) -> tuple:
     """Rz(psi) Ry(theta) Rx(phi) times the body vector ``body = (forward, right, down)``.
 

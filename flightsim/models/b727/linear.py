@@ -112,13 +112,14 @@ def transfer_function(a: np.ndarray, b: np.ndarray, j: int, i: int) -> dict:
         "states": [STATE_COLUMNS[k] for k in keep],
         "numerator": num.tolist(),
         "denominator": den.tolist(),
-        "poles": _complex(poles),
-        "zeros": _complex(zeros),
+        "poles": plain_complex(poles),
+        "zeros": plain_complex(zeros),
         "dc_gain": None if den[-1] == 0.0 else float(num[-1] / den[-1]),
     }
 
 
-def _complex(values: np.ndarray) -> list[dict]:
+def plain_complex(values: np.ndarray) -> list[dict]:
+    """``[{re, im}, ...]`` of ``values`` for JSON, largest real part first, then positive imaginary."""
     order = np.lexsort((-values.imag, -values.real))
     return [{"re": float(v.real), "im": float(v.imag)} for v in values[order]]
 

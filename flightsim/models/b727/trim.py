@@ -78,17 +78,9 @@ def _state(params, u: float, alpha: float, theta: float) -> np.ndarray:
 
 def _equations(x, params, command: Trim) -> np.ndarray:
     de, dt, alpha, theta = x
-    f = model.rhs(0.0, _state(params, command.u_ftps, alpha, theta), params, _Held((de, dt, 0.0, 0.0)))
+    f = model.rhs(0.0, _state(params, command.u_ftps, alpha, theta), params, model.Held((de, dt, 0.0, 0.0)))
     climb = math.asin(f[model.H] / math.sqrt(f[model.X] ** 2 + f[model.Y] ** 2 + f[model.H] ** 2))
     return np.array([f[model.U], f[model.ALPHA], f[model.Q], climb - command.gamma_rad])
-
-
-class _Held:
-    def __init__(self, values):
-        self.values = tuple(values)
-
-    def __call__(self, t):
-        return self.values
 
 
 def solve(params: model.B727Params, command: Trim) -> Solution:
@@ -106,7 +98,7 @@ def solve(params: model.B727Params, command: Trim) -> Solution:
     )
     de, dt, alpha, theta = (float(v) for v in found.x)
     state = _state(params, command.u_ftps, alpha, theta)
-    f = model.rhs(0.0, state, params, _Held((de, dt, 0.0, 0.0)))
+    f = model.rhs(0.0, state, params, model.Held((de, dt, 0.0, 0.0)))
     residual = max(float(np.max(np.abs(f[list(STEADY)]))), float(np.max(np.abs(found.fun))))
     if not (
         residual <= TOLERANCE and abs(theta) < model.ANGLE_LIMIT_RAD and abs(alpha) < model.ANGLE_LIMIT_RAD
