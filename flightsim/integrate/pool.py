@@ -134,11 +134,18 @@ def _stop(executor) -> None:
     """Stop a pool at once (Ctrl-C, SIGTERM, a failed chunk): queued chunks are dropped and the
     workers killed, rather than waited for as ``shutdown`` would."""
     processes = list((getattr(executor, "_processes", None) or {}).values())  # no public accessor
+    manager = getattr(executor, "_executor_manager_thread", None)  # nor for this; shutdown forgets it
     executor.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         process.terminate()
     for process in processes:
         process.join(timeout=5)
+    # The pool's manager thread now closes the pool's pipes. Left running, it races the
+    # interpreter's exit: CPython's exit hook for process pools (``_python_exit``) writes to one
+    # of those pipes without the lock their closing takes, and a write to a pipe closed just then
+    # prints a traceback after our one-line message (seen once in 60 interrupted sweeps).
+    if manager is not None:
+        manager.join(timeout=5)
 
 
 def _worker_setup() -> None:

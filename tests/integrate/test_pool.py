@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import multiprocessing
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -66,3 +67,28 @@ def test_what_a_spawned_worker_cannot_import_stays_in_this_process(monkeypatch):
     assert pool.shippable(job, method="fork")
     assert not pool.shippable(Chunk(lambda t, y, p: y, SETTINGS, NAMES, EVENTS, 0.0), method="fork")
     assert pool.shippable(Chunk(glider.rhs, SETTINGS, NAMES, EVENTS, 0.0), method="spawn")
+
+
+def _slow_close(close):
+    def slow(self):
+        time.sleep(0.5)
+        close(self)
+
+    return slow
+
+
+def test_a_stopped_pool_has_closed_its_pipes_before_stop_returns(monkeypatch):
+    # Interrupted, the pool's manager thread closes its wakeup pipe while the interpreter's exit
+    # hook (concurrent.futures.process._python_exit) may write to it: EBADF and a traceback after
+    # the one-line message (tests/cli/test_main.py). Here the closing is slowed down so that the
+    # race cannot be missed: _stop must wait for it.
+    from concurrent.futures import process
+
+    monkeypatch.setattr(process._ThreadWakeup, "close", _slow_close(process._ThreadWakeup.close))
+    with pytest.raises(KeyboardInterrupt), pool.executor(2, method="fork") as running:
+        running.submit(time.sleep, 30)
+        time.sleep(0.5)
+        manager, wakeup = running._executor_manager_thread, running._executor_manager_thread_wakeup
+        raise KeyboardInterrupt
+    assert not manager.is_alive()
+    assert wakeup._closed
