@@ -3,7 +3,9 @@ per-case Dormand-Prince taking the same steps, and a dispersion on 2 Dask worker
 
 1. Cost per case: glider flights (CL drawn uniformly in 0.3..1.8, RK45 at rtol = atol = 1e-8,
    touchdown and land events) as one batch in this process (``workers=1``), CPU time per case
-   for 1e3, 1e4, 1e5 and 1e6 cases. Target: the largest within 1.3x of the smallest per case.
+   for 1e3, 1e4, 1e5 and 1e6 cases, through the numpy batch and through the compiled kernel
+   (``simulation.kernel: compiled``; skipped without numba). Target, for each: every size
+   within 1.3x of the cheapest per case.
 2. Compiled peer: the same flights, one by one, through a Dormand-Prince 5(4) written in numba
    (scipy's tableau, initial step, controller and RMS error norm, touchdown located by bisection
    on the dense output): CPU time per case at 10,000 cases, and the share of cases taking the very
@@ -38,23 +40,44 @@ def draws(n: int, seed: int = 12) -> np.ndarray:
     return np.random.default_rng(seed).uniform(0.3, 1.8, n)
 
 
-def batch(cl: np.ndarray):
-    events = flight.events(models.get("glider").ode)
+def batch(cl: np.ndarray, kernel: str | None = None):
+    ode = models.get("glider").ode
     y0 = np.repeat(Y0[:, None], cl.size, axis=1)
     names = models.columns(model.STATES)
-    return simulate_batch(model.rhs, y0, per_case(P, cl=cl), SETTINGS, names=names, events=events, workers=1)
+    return simulate_batch(
+        model.rhs,
+        y0,
+        per_case(P, cl=cl),
+        SETTINGS,
+        names=names,
+        events=flight.events(ode),
+        workers=1,
+        kernel=ode.kernel if kernel == "compiled" else None,
+    )
 
 
-def cost_per_case(sizes, verdicts: Verdicts) -> None:
-    print("cost per case, batch in one process (CPU time):")
+def cost_per_case(sizes, verdicts: Verdicts, kernel: str = "numpy") -> None:
+    """CPU time per case at each size; the issue's target: every size within 1.3x of the best."""
+    if kernel == "compiled":
+        try:
+            batch(draws(2), kernel)  # numba imported, the machine code loaded from its cache
+        except ImportError:
+            print("cost per case, compiled kernel: skipped (pip install 'flightsim[fast]')")
+            return
+    print(f"cost per case, {kernel} batch in one process (CPU time):")
     per = {}
     for n in sizes:
         cl = draws(n)
         started = time.process_time()
-        batch(cl)
+        batch(cl, kernel)
         per[n] = (time.process_time() - started) / n
         print(f"  {n:>9,} cases: {per[n] * 1e6:7.1f} us a case")
-    verdicts.at_most("cost per case, largest / smallest batch", per[max(sizes)] / min(per.values()), 1.3)
+    worst = max(per, key=per.get)
+    verdicts.at_most(
+        f"cost per case, {kernel}: costliest size ({worst:,}) / cheapest",
+        per[worst] / min(per.values()),
+        1.3,
+    )
 
 
 def peer_kernel():
@@ -195,7 +218,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="smaller sizes (about a minute)")
     quick = parser.parse_args().quick
     verdicts = Verdicts()
-    cost_per_case((1_000, 10_000, 30_000) if quick else (1_000, 10_000, 100_000, 1_000_000), verdicts)
+    sizes = (1_000, 10_000, 30_000) if quick else (1_000, 10_000, 100_000, 1_000_000)
+    for kernel in ("numpy", "compiled"):
+        cost_per_case(sizes, verdicts, kernel)
     compiled_peer(2_000 if quick else 10_000, verdicts)
     dask_workers(20_000 if quick else 1_000_000)
     verdicts.finish()
