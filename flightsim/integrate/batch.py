@@ -102,6 +102,10 @@ def simulate_batch(
     remote = EXECUTOR.get() if workers is None and n >= pool.PARALLEL_MIN_CASES else None
     workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
     if remote is not None or (workers > 1 and pool.shippable(job, params)):
+        if kernel is not None and remote is None and pool.start_method() == "fork":
+            from flightsim.integrate import compiled
+
+            compiled.load(kernel, events)  # once here: the forked workers inherit it
         run = remote or functools.partial(pool.run_chunks, workers=workers)
         parts = run(job, y0, params, ends, stops, progress=progress)
         return merged(parts, names, settings, time.perf_counter() - started)

@@ -131,6 +131,18 @@ def _prepare(module: str, events, stops: np.ndarray, ends: np.ndarray):
     return compiled, direction, terminal
 
 
+def load(module: str, events) -> None:
+    """Load the machine code of ``module``'s kernel into this process, from numba's cache or compiled.
+
+    Worker processes forked afterwards inherit it instead of each importing numba and loading
+    the cache again (about 0.45 s a worker on the 2-core development machine, 2026-12-16). The
+    arguments have the types :func:`run` passes, so that the one signature serves both.
+    """
+    compiled, direction, terminal = _prepare(module, events, np.zeros((0, 1)), np.zeros(0))
+    none = np.zeros((0, 1))
+    compiled.cases(none, none, 0.0, np.zeros(0), 1.0, 1.0, math.inf, direction, terminal, MAX_EVALUATIONS)
+
+
 def run(module: str, y0, params, settings, events, t0: float, stops, ends, progress=None) -> Outcomes:
     """The cases of a batch through the compiled kernel of ``module``, as the batch's Outcomes.
 
@@ -141,6 +153,7 @@ def run(module: str, y0, params, settings, events, t0: float, stops, ends, progr
     n_states, n = y0.shape
     p = parameter_matrix(params, n)
     y = np.ascontiguousarray(y0.T)
+    ends = np.array(ends, dtype=float)  # writable and contiguous: one compiled signature (load)
     out = Outcomes(n_states, n, events)
     rtol, atol, max_step = float(settings.rtol), float(settings.atol), float(settings.max_step or math.inf)
     limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)

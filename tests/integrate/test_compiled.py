@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import re
 import subprocess
 import sys
@@ -196,3 +197,30 @@ def test_the_second_process_loads_the_compiled_kernel_from_the_cache():
         )
     hits, misses = json.loads(out.stdout.splitlines()[-1])
     assert (hits, misses) == (1, 0)
+
+
+def test_forked_workers_inherit_the_kernel_the_parent_loaded():
+    # numba's cache log (NUMBA_DEBUG_CACHE) names every load: the parent loads the kernel once
+    # before forking its two workers, which then load nothing (each would cost ~0.45 s).
+    script = (
+        "import numpy as np\n"
+        "from flightsim.integrate import per_case, simulate_batch\n"
+        "from flightsim.models.glider import equations as glider\n"
+        "from flightsim import models\n"
+        "from flightsim.studies import flight\n"
+        "from tests.integrate.test_compiled import SETTINGS, GLIDER\n"
+        "cl = np.linspace(0.4, 1.6, 2400)\n"
+        "y0 = np.repeat(glider.GliderInitial().vector()[:, None], cl.size, axis=1)\n"
+        "b = simulate_batch(glider.rhs, y0, per_case(glider.GliderParams(), cl=cl), SETTINGS,"
+        " names=models.columns(glider.STATES), events=flight.events(models.get('glider').ode),"
+        " workers=2, kernel=GLIDER)\n"
+        "print('landed', int((b.status == 1).sum()))\n"
+    )
+    env = {**os.environ, "NUMBA_DEBUG_CACHE": "1"}
+    for _ in range(2):  # the first run may compile (a fresh checkout); the second loads
+        out = subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, env=env, check=True
+        )
+    assert "landed 2400" in out.stdout
+    loads = [line for line in out.stdout.splitlines() if "data loaded" in line and "run_cases" in line]
+    assert len(loads) == 1, out.stdout
