@@ -27,7 +27,19 @@ from flightsim.integrate import batch
 from flightsim.integrate.params import take
 
 DASK_CHUNK_CASES = 4 * batch.CHUNK_CASES
-"""Cases per task sent to a Dask worker."""
+"""Most cases a task sent to a Dask worker holds."""
+
+
+def chunk_cases(n: int, threads: int) -> int:
+    """Cases a task of an ``n``-case batch holds on a cluster of ``threads`` worker threads.
+
+    Two tasks a thread at least, so that no worker waits on one large last task (20,000 draws
+    in tasks of 16,384 kept one of two workers idle most of the run); at least
+    :data:`~flightsim.integrate.batch.CHUNK_CASES`, below which the batch RK45's cost per case
+    rises; at most :data:`DASK_CHUNK_CASES`.
+    """
+    share = -(-n // (2 * max(threads, 1)))
+    return max(batch.CHUNK_CASES, min(DASK_CHUNK_CASES, share))
 
 
 class DaskChunks:
@@ -40,7 +52,8 @@ class DaskChunks:
         from dask.distributed import as_completed
 
         n = y0.shape[1]
-        chunks = [np.arange(a, min(a + DASK_CHUNK_CASES, n)) for a in range(0, n, DASK_CHUNK_CASES)]
+        size = chunk_cases(n, sum(self.client.nthreads().values()))
+        chunks = [np.arange(a, min(a + size, n)) for a in range(0, n, size)]
         futures = [
             self.client.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1], pure=False)
             for c in chunks
