@@ -158,6 +158,8 @@ def cluster(scheduler: str | None, workers: int | None):
         fail(str(err), EXIT_BAD_INPUT)
     except (OSError, TimeoutError) as err:
         fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
+    except distributed.WorkerMismatch as err:
+        fail(f"--scheduler {scheduler}: {err}", EXIT_BAD_INPUT)
     return stack
 
 

@@ -42,6 +42,46 @@ def chunk_cases(n: int, threads: int) -> int:
     return max(batch.CHUNK_CASES, min(DASK_CHUNK_CASES, share))
 
 
+SHARED = ("flightsim", "numpy", "scipy")
+"""The packages every worker must have in this process's versions: they make the answer."""
+
+
+class WorkerMismatch(RuntimeError):
+    """A worker of the cluster lacks flightsim, numpy or scipy, or has another version."""
+
+
+def local_versions() -> dict[str, str]:
+    """The versions of :data:`SHARED` in this process."""
+    from importlib import metadata
+
+    return {name: metadata.version(name) for name in SHARED}
+
+
+def check_workers(client) -> None:
+    """Refuse a cluster whose workers would not give this process's answer to the last bit.
+
+    Each worker is asked the version of each package of :data:`SHARED` (through
+    ``importlib.metadata.version`` itself, which every Python can unpickle); workers that join
+    later are not asked.
+
+    Raises
+    ------
+    WorkerMismatch
+        Naming the first worker and package that differ.
+    """
+    from importlib import metadata
+
+    for name, mine in local_versions().items():
+        theirs = client.run(metadata.version, name, on_error="return")
+        for worker, version in sorted(theirs.items()):
+            if version != mine:
+                has = f"no {name}" if isinstance(version, BaseException) else f"{name} {version}"
+                raise WorkerMismatch(
+                    f"the Dask worker {worker} has {has}, this process {name} {mine}; every worker needs "
+                    f"this process's {', '.join(SHARED)} to give its answer."
+                )
+
+
 class DaskChunks:
     """Runs a batch's chunks on the workers of ``client`` (what :func:`pool.run_chunks` does locally)."""
 
@@ -84,6 +124,9 @@ def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterato
     ------
     ImportError
         Dask is not installed; the message says how to install it.
+    WorkerMismatch
+        A worker of the scheduler's lacks this process's flightsim, numpy or scipy version
+        (:func:`check_workers`).
     """
     try:
         from dask.distributed import Client, LocalCluster
@@ -104,6 +147,11 @@ def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterato
         client = Client(local)
     else:
         client = Client(scheduler, timeout="15s")
+        try:
+            check_workers(client)
+        except BaseException:
+            client.close()
+            raise
     token = batch.EXECUTOR.set(DaskChunks(client))
     try:
         yield client

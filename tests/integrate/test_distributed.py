@@ -94,6 +94,26 @@ def test_a_dispersion_on_two_dask_workers_is_the_local_one_to_the_last_bit(sched
         assert len(done) == 2 and all(count > 0 for count in done.values())
 
 
+def test_a_worker_with_another_flightsim_is_refused_by_name(scheduler, monkeypatch, cli, tmp_path):
+    # The two workers share this environment; this process pretends to another flightsim.
+    from importlib import metadata
+
+    from flightsim.integrate import distributed
+
+    theirs = metadata.version("flightsim")
+    monkeypatch.setattr(distributed, "local_versions", lambda: {"flightsim": "0.0.1"})
+    with pytest.raises(distributed.WorkerMismatch) as refused:
+        flightsim.run(SHORT_DISPERSION, scheduler=scheduler)
+    assert "the Dask worker tcp://127.0.0.1:" in str(refused.value)
+    assert f"has flightsim {theirs}, this process flightsim 0.0.1" in str(refused.value)
+    out = tmp_path / "o"
+    result = cli("glider", "--sweep-cl", "0.8:1.0:0.1", "--out", out, "--scheduler", scheduler)
+    assert result.exit_code == 2
+    assert result.output.startswith(f"Error: --scheduler {scheduler}: the Dask worker tcp://")
+    assert "every worker needs this process's flightsim, numpy, scipy" in result.output
+    assert not out.exists()
+
+
 def test_nothing_of_dask_is_imported_without_a_cluster():
     code = (
         "import sys, flightsim\n"
