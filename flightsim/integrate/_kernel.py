@@ -42,6 +42,7 @@ COMPILED = (
     "attempt",
     "error_norm",
     "step",
+    "steps",
     "interpolant",
     "dense",
     "event_value",
@@ -69,6 +70,8 @@ INLINED = (
     "any_crosses",
 )
 """Those compiled into their callers (a call between compiled functions costs reference counts)."""
+UNCOUNTED = ("steps",)
+"""Those compiled without numba's reference counts (they allocate nothing; see :func:`steps`)."""
 
 
 def rhs(t, y, p, dydt):  # pragma: no cover - replaced by the model's
@@ -176,11 +179,8 @@ def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, scale, y1, f1):
     return min(100 * h0, h1, interval, max_step)
 
 
-def attempt(t, y, f, h, p, K, y_new, work, stage):
-    """``rk.rk_step``: the stages into ``K`` (``K[6]`` the derivative at ``t + h``), ``y_new``.
-
-    Each stage is evaluated into ``stage`` and copied into ``K``: a row view of ``K`` would
-    cost two reference counts a stage."""
+def attempt(t, y, f, h, p, K, y_new, work):
+    """``rk.rk_step``: the stages into ``K`` (``K[6]`` the derivative at ``t + h``), ``y_new``."""
     n = y.size
     for i in range(n):
         K[0, i] = f[i]
@@ -188,15 +188,11 @@ def attempt(t, y, f, h, p, K, y_new, work, stage):
         combination(K, s, s, work)
         for i in range(n):
             work[i] = y[i] + work[i] * h
-        rhs(t + C[s] * h, work, p, stage)
-        for i in range(n):
-            K[s, i] = stage[i]
+        rhs(t + C[s] * h, work, p, K[s])
     combination(K, B_ROW, N_STAGES, y_new)
     for i in range(n):
         y_new[i] = y[i] + h * y_new[i]
-    rhs(t + h, y_new, p, stage)
-    for i in range(n):
-        K[N_STAGES, i] = stage[i]
+    rhs(t + h, y_new, p, K[N_STAGES])
 
 
 def error_norm(K, h, y, y_new, rtol, atol, work, scale):
@@ -209,7 +205,7 @@ def error_norm(K, h, y, y_new, rtol, atol, work, scale):
     return rms_sum(work, scale)
 
 
-def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale, stage, budget):
+def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale, budget):
     """``RK45._step_impl``: attempts until one is accepted -> (code, t_new, next h_abs, evaluations).
 
     ``budget`` is the evaluations left to the case; a nonzero code is a failure.
@@ -229,7 +225,7 @@ def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale
             t_new = t_bound
         h = t_new - t
         h_abs = abs(h)
-        attempt(t, y, f, h, p, K, y_new, work, stage)
+        attempt(t, y, f, h, p, K, y_new, work)
         evaluations += N_STAGES
         code = sane_step(K, y_new)
         if code == 0 and evaluations > budget:
@@ -246,6 +242,38 @@ def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale
             return 0, t_new, h_abs * factor, evaluations
         h_abs *= max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT)
         rejected = True
+
+
+def steps(t, h_abs, nfev, n_steps, t_bound, max_step, rtol, atol, budget, p, K, V, G, direction, times):
+    """:func:`step` after step from ``t`` until ``t_bound``, a failure or a step in which an event
+    crosses -> ``(code, t_old, t, h_abs, nfev, n_steps, crossed)``, as :func:`fly` counts them.
+
+    ``V`` holds the case's vectors by row (``y``, ``f``, ``y_new``, ``y_old``, work, scale) and
+    ``G`` the events at the last step and at the new one. Compiled without numba's reference
+    counts (it allocates nothing, so that row views cost nothing): numba counts every array
+    handed to an inlined function with an atomic add, which cost a third of a step's time.
+    """
+    y, f, y_new, y_old, work, scale = V[0], V[1], V[2], V[3], V[4], V[5]
+    g, g_new = G[0], G[1]
+    t_old = t
+    while t < t_bound:
+        code, t_new, h_abs, evaluations = step(
+            t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale, budget - nfev
+        )
+        nfev += evaluations
+        if code:
+            return code, t_old, t, h_abs, nfev, n_steps, False
+        t_old, t = t, t_new
+        for i in range(y.size):  # loops: numba's slice copies cost more than the four numbers
+            y_old[i], y[i], f[i] = y[i], y_new[i], K[N_STAGES, i]
+        if n_steps < times.size:
+            times[n_steps] = t
+        n_steps += 1
+        if g.size:
+            events(t, y, p, g_new)
+            if any_crosses(g, g_new, direction):
+                return 0, t_old, t, h_abs, nfev, n_steps, True
+    return 0, t_old, t, h_abs, nfev, n_steps, False
 
 
 def interpolant(K, Q):
@@ -393,16 +421,12 @@ def fly(
     ``times`` lasts). Returns ``(status, code, t_end, nfev, n_steps, hits, count)``: status 0
     at ``t_bound``, 1 at a terminal event, -1 failed (``code`` says why, ``t_end`` where).
     """
-    n = y0.size
-    K, Q = np.empty((N_STAGES + 1, n)), np.empty((n, P.shape[1]))
-    y, y_new, y_old, work, f = y0.copy(), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    g, g_new, scratch = np.empty(direction.size), np.empty(direction.size), np.empty((2, direction.size))
-    order, y_at, scale, stage = (
-        np.empty(direction.size, dtype=np.int64),
-        np.empty(n),
-        np.empty(n),
-        np.empty(n),
-    )
+    n, m = y0.size, direction.size
+    K, Q, V, G = np.empty((N_STAGES + 1, n)), np.empty((n, P.shape[1])), np.empty((6, n)), np.empty((2, m))
+    y, f, y_new, y_old, work = V[0], V[1], V[2], V[3], V[4]
+    g, g_new, scratch = G[0], G[1], np.empty((2, m))
+    order, y_at = np.empty(m, dtype=np.int64), np.empty(n)
+    y[:] = y0
     t = t0
     rhs(t, y, p, f)
     h_abs = initial_step(t, y, f, t_bound, max_step, rtol, atol, p, work, y_new, K[1])
@@ -412,22 +436,10 @@ def fly(
         code = START
     events(t, y, p, g)
     while code == 0 and t < t_bound:
-        code, t_new, h_abs, evaluations = step(
-            t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale, stage, budget - nfev
+        code, t_old, t, h_abs, nfev, n_steps, crossed = steps(
+            t, h_abs, nfev, n_steps, t_bound, max_step, rtol, atol, budget, p, K, V, G, direction, times
         )
-        nfev += evaluations
-        if code:
-            break
-        t_old, t = t, t_new
-        for i in range(n):  # loops: numba's slice copies cost more than the four numbers
-            y_old[i], y[i], f[i] = y[i], y_new[i], K[N_STAGES, i]
-        if n_steps < times.size:
-            times[n_steps] = t
-        n_steps += 1
-        if direction.size == 0:
-            continue
-        events(t, y, p, g_new)
-        if any_crosses(g, g_new, direction):
+        if crossed:
             stop, hits, count = locate(
                 case,
                 t_old,

@@ -72,7 +72,9 @@ def kernel(module: str):
     tag = module.replace(".", "_") + "_" + hashlib.sha256(source).hexdigest()[:16]
     space = dict(vars(_kernel))
     space["fma"] = _fma(numba)
-    # Calls between compiled functions cost (reference counts): the small ones are inlined.
+    # Calls between compiled functions cost (reference counts): the small ones are inlined, and
+    # the step loop is compiled without numba's reference counting (_nrt=False, numba's option
+    # for code that allocates nothing: an array it holds is counted by its caller).
     # error_model="numpy": a division by zero gives inf or nan, as in numpy, not an exception.
     inline = numba.njit(cache=True, inline="always", error_model="numpy")
     space["rhs"] = inline(model.rhs)
@@ -81,9 +83,11 @@ def kernel(module: str):
         plain = getattr(_kernel, name)
         function = types.FunctionType(plain.__code__, space, name, plain.__defaults__)
         function.__qualname__ = f"{name}__{tag}"
-        space[name] = (inline if name in _kernel.INLINED else numba.njit(cache=True, error_model="numpy"))(
-            function
-        )
+        if name in _kernel.INLINED:
+            space[name] = inline(function)
+        else:
+            counted = name not in _kernel.UNCOUNTED
+            space[name] = numba.njit(cache=True, error_model="numpy", _nrt=counted)(function)
     return types.SimpleNamespace(
         cases=space["run_cases"], fly=space["fly"], events=tuple(getattr(model, "EVENTS", ()))
     )
