@@ -34,7 +34,7 @@ START, NON_FINITE, OVERFLOW, COLLAPSED, EVALUATIONS = 1, 2, 3, 4, 5
 """Why a case failed (worded by :data:`flightsim.integrate.compiled.WHY`)."""
 
 COMPILED = (
-    "combination",
+    "stage_sum",
     "rms_sum",
     "sane",
     "sane_step",
@@ -56,7 +56,7 @@ COMPILED = (
 )
 """The functions compiled per model, each seeing the model's ``rhs`` and ``events``."""
 INLINED = (
-    "combination",
+    "stage_sum",
     "rms_sum",
     "sane",
     "sane_step",
@@ -90,9 +90,9 @@ def fma(a, b, c):  # pragma: no cover - replaced by LLVM's fused multiply-add
     raise NotImplementedError
 
 
-def combination(K, row, count, out):
-    """``out[i] = sum(K[j, i] * w[j] for j < count)`` with ``w = WEIGHTS[row]``, rounded as
-    ``np.dot(K[:count].T, w)`` rounds it.
+def stage_sum(K, row, count, i):
+    """``sum(K[j, i] * w[j] for j < count)`` with ``w = WEIGHTS[row]``, rounded as entry ``i``
+    of ``np.dot(K[:count].T, w)`` is rounded.
 
     scipy forms its stage sums with ``np.dot``, which hands them to OpenBLAS's ``dgemv_n``
     kernel; summed in another order, a case's steps drift from its ``solve_ivp`` run's by
@@ -100,30 +100,28 @@ def combination(K, row, count, out):
     states the x86-64 FMA kernel sums each block of four columns as ``((w1 K1 + w0 K0) + w2 K2)
     + w3 K3`` (each ``+`` fused with its product), a pair as ``w1 K1 + w0 K0`` (fused), a single
     column plainly, and adds the blocks; the remaining rows are one fused chain (fewer than four
-    states take another path of OpenBLAS's: their steps agree to rounding only). The loops run
-    over the states innermost, so that the compiler can vectorise them as the kernel does.
+    states take another path of OpenBLAS's: their steps agree to rounding only). One state at a
+    time, in scalar code: vector loads of a stage just stored state by state would wait for the
+    stores (no store forwarding), which cost more than four states gain.
     """
     n = K.shape[1]
-    blocked = n - n % 4
-    for i in range(n):
-        out[i] = 0.0
+    total = 0.0
+    if i >= n - n % 4:  # the rows after the last block of four
+        for j in range(count):
+            total = fma(K[j, i], WEIGHTS[row, j], total)
+        return total
     j = 0
     while count - j >= 4:
-        for i in range(blocked):
-            part = fma(K[j, i], WEIGHTS[row, j], K[j + 1, i] * WEIGHTS[row, j + 1])
-            part = fma(K[j + 2, i], WEIGHTS[row, j + 2], part)
-            out[i] = out[i] + fma(K[j + 3, i], WEIGHTS[row, j + 3], part)
+        part = fma(K[j, i], WEIGHTS[row, j], K[j + 1, i] * WEIGHTS[row, j + 1])
+        part = fma(K[j + 2, i], WEIGHTS[row, j + 2], part)
+        total = total + fma(K[j + 3, i], WEIGHTS[row, j + 3], part)
         j += 4
     if count - j >= 2:
-        for i in range(blocked):
-            out[i] = out[i] + fma(K[j, i], WEIGHTS[row, j], K[j + 1, i] * WEIGHTS[row, j + 1])
+        total = total + fma(K[j, i], WEIGHTS[row, j], K[j + 1, i] * WEIGHTS[row, j + 1])
         j += 2
     if count - j == 1:
-        for i in range(blocked):
-            out[i] = out[i] + K[j, i] * WEIGHTS[row, j]
-    for i in range(blocked, n):  # the rows after the last block of four
-        for j in range(count):
-            out[i] = fma(K[j, i], WEIGHTS[row, j], out[i])
+        total = total + K[j, i] * WEIGHTS[row, j]
+    return total
 
 
 def rms_sum(x, scale):
@@ -185,22 +183,19 @@ def attempt(t, y, f, h, p, K, y_new, work):
     for i in range(n):
         K[0, i] = f[i]
     for s in range(1, N_STAGES):
-        combination(K, s, s, work)
         for i in range(n):
-            work[i] = y[i] + work[i] * h
+            work[i] = y[i] + stage_sum(K, s, s, i) * h
         rhs(t + C[s] * h, work, p, K[s])
-    combination(K, B_ROW, N_STAGES, y_new)
     for i in range(n):
-        y_new[i] = y[i] + h * y_new[i]
+        y_new[i] = y[i] + h * stage_sum(K, B_ROW, N_STAGES, i)
     rhs(t + h, y_new, p, K[N_STAGES])
 
 
 def error_norm(K, h, y, y_new, rtol, atol, work, scale):
     """``RK45._estimate_error_norm``: RMS of ``h K^T E`` over ``atol + max(|y|, |y_new|) rtol``."""
     n = y.size
-    combination(K, E_ROW, N_STAGES + 1, work)
     for i in range(n):
-        work[i] = work[i] * h
+        work[i] = stage_sum(K, E_ROW, N_STAGES + 1, i) * h
         scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
     return rms_sum(work, scale)
 
