@@ -191,16 +191,19 @@ def attempt(t, y, f, h, p, K, y_new, work):
     rhs(t + h, y_new, p, K[N_STAGES])
 
 
-def error_norm(K, h, y, y_new, rtol, atol, work, scale):
-    """``RK45._estimate_error_norm``: RMS of ``h K^T E`` over ``atol + max(|y|, |y_new|) rtol``."""
+def error_norm(K, h, y, y_new, rtol, atol):
+    """``RK45._estimate_error_norm``: RMS of ``h K^T E`` over ``atol + max(|y|, |y_new|) rtol``
+    (as :func:`rms_sum`, in one loop: its running sum keeps the compiler from vectorising the
+    loads of ``K[6]``, stored a moment ago)."""
     n = y.size
+    total = 0.0
     for i in range(n):
-        work[i] = stage_sum(K, E_ROW, N_STAGES + 1, i) * h
-        scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-    return rms_sum(work, scale)
+        ratio = (stage_sum(K, E_ROW, N_STAGES + 1, i) * h) / (atol + max(abs(y[i]), abs(y_new[i])) * rtol)
+        total = fma(ratio, ratio, total)
+    return math.sqrt(total) / n**0.5
 
 
-def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale, budget):
+def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, budget):
     """``RK45._step_impl``: attempts until one is accepted -> (code, t_new, next h_abs, evaluations).
 
     ``budget`` is the evaluations left to the case; a nonzero code is a failure.
@@ -225,7 +228,7 @@ def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale
         code = sane_step(K, y_new)
         if code == 0 and evaluations > budget:
             code = EVALUATIONS
-        norm = error_norm(K, h, y, y_new, rtol, atol, work, scale)
+        norm = error_norm(K, h, y, y_new, rtol, atol)
         if code == 0 and not math.isfinite(norm):
             code = NON_FINITE
         if code:
@@ -243,17 +246,17 @@ def steps(t, h_abs, nfev, n_steps, t_bound, max_step, rtol, atol, budget, p, K, 
     """:func:`step` after step from ``t`` until ``t_bound``, a failure or a step in which an event
     crosses -> ``(code, t_old, t, h_abs, nfev, n_steps, crossed)``, as :func:`fly` counts them.
 
-    ``V`` holds the case's vectors by row (``y``, ``f``, ``y_new``, ``y_old``, work, scale) and
+    ``V`` holds the case's vectors by row (``y``, ``f``, ``y_new``, ``y_old``, work) and
     ``G`` the events at the last step and at the new one. Compiled without numba's reference
     counts (it allocates nothing, so that row views cost nothing): numba counts every array
     handed to an inlined function with an atomic add, which cost a third of a step's time.
     """
-    y, f, y_new, y_old, work, scale = V[0], V[1], V[2], V[3], V[4], V[5]
+    y, f, y_new, y_old, work = V[0], V[1], V[2], V[3], V[4]
     g, g_new = G[0], G[1]
     t_old = t
     while t < t_bound:
         code, t_new, h_abs, evaluations = step(
-            t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale, budget - nfev
+            t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, budget - nfev
         )
         nfev += evaluations
         if code:
@@ -417,7 +420,7 @@ def fly(
     at ``t_bound``, 1 at a terminal event, -1 failed (``code`` says why, ``t_end`` where).
     """
     n, m = y0.size, direction.size
-    K, Q, V, G = np.empty((N_STAGES + 1, n)), np.empty((n, P.shape[1])), np.empty((6, n)), np.empty((2, m))
+    K, Q, V, G = np.empty((N_STAGES + 1, n)), np.empty((n, P.shape[1])), np.empty((5, n)), np.empty((2, m))
     y, f, y_new, y_old, work = V[0], V[1], V[2], V[3], V[4]
     g, g_new, scratch = G[0], G[1], np.empty((2, m))
     order, y_at = np.empty(m, dtype=np.int64), np.empty(n)
