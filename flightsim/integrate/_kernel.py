@@ -144,9 +144,8 @@ def sane(v):
     return 0
 
 
-def sane_step(K, y_new):
-    """:func:`sane` of the new stages ``K[1:]`` and state ``y_new`` together (no views: they cost)."""
-    code = sane(y_new)
+def sane_step(K, code):
+    """:func:`sane` of the new stages ``K[1:]`` and the new state together, ``code`` the state's."""
     for s in range(1, K.shape[0]):
         for i in range(K.shape[1]):
             if not math.isfinite(K[s, i]):
@@ -178,7 +177,9 @@ def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, scale, y1, f1):
 
 
 def attempt(t, y, f, h, p, K, y_new, work):
-    """``rk.rk_step``: the stages into ``K`` (``K[6]`` the derivative at ``t + h``), ``y_new``."""
+    """``rk.rk_step``: the stages into ``K`` (``K[6]`` the derivative at ``t + h``), ``y_new``
+    -> :func:`sane` of ``y_new``, found in the loop that forms it (which the search for the
+    first bad entry keeps the compiler from vectorising: see :func:`stage_sum`)."""
     n = y.size
     for i in range(n):
         K[0, i] = f[i]
@@ -186,9 +187,13 @@ def attempt(t, y, f, h, p, K, y_new, work):
         for i in range(n):
             work[i] = y[i] + stage_sum(K, s, s, i) * h
         rhs(t + C[s] * h, work, p, K[s])
+    code = 0
     for i in range(n):
-        y_new[i] = y[i] + h * stage_sum(K, B_ROW, N_STAGES, i)
+        y_new[i] = value = y[i] + h * stage_sum(K, B_ROW, N_STAGES, i)
+        if code == 0 and not abs(value) <= LARGE:
+            code = OVERFLOW if math.isfinite(value) else NON_FINITE
     rhs(t + h, y_new, p, K[N_STAGES])
+    return code
 
 
 def error_norm(K, h, y, y_new, rtol, atol):
@@ -223,9 +228,8 @@ def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, budge
             t_new = t_bound
         h = t_new - t
         h_abs = abs(h)
-        attempt(t, y, f, h, p, K, y_new, work)
+        code = sane_step(K, attempt(t, y, f, h, p, K, y_new, work))
         evaluations += N_STAGES
-        code = sane_step(K, y_new)
         if code == 0 and evaluations > budget:
             code = EVALUATIONS
         norm = error_norm(K, h, y, y_new, rtol, atol)
