@@ -148,9 +148,9 @@ def sane_step(K, code):
     """:func:`sane` of the new stages ``K[1:]`` and the new state together, ``code`` the state's."""
     for s in range(1, K.shape[0]):
         for i in range(K.shape[1]):
-            if not math.isfinite(K[s, i]):
-                return NON_FINITE
-            if abs(K[s, i]) > LARGE:
+            if not abs(K[s, i]) <= LARGE:  # one test for the common case: neither fault
+                if not math.isfinite(K[s, i]):
+                    return NON_FINITE
                 code = max(code, OVERFLOW)
     return code
 
