@@ -250,10 +250,11 @@ def steps(t, h_abs, nfev, n_steps, t_bound, max_step, rtol, atol, budget, p, K, 
     """:func:`step` after step from ``t`` until ``t_bound``, a failure or a step in which an event
     crosses -> ``(code, t_old, t, h_abs, nfev, n_steps, crossed)``, as :func:`fly` counts them.
 
-    ``V`` holds the case's vectors by row (``y``, ``f``, ``y_new``, ``y_old``, work) and
-    ``G`` the events at the last step and at the new one. Compiled without numba's reference
-    counts (it allocates nothing, so that row views cost nothing): numba counts every array
-    handed to an inlined function with an atomic add, which cost a third of a step's time.
+    ``V`` holds the case's vectors by row (``y``, ``f``, ``y_new``, ``y_old``, work), ``G``'s
+    first two rows the events at the last step and at the new one. Compiled without numba's
+    reference counts (it allocates nothing, so that row views cost nothing): numba counts every
+    array handed to an inlined function with an atomic add, a third of the step's time when
+    :func:`fly` ran this loop itself (docs/benchmarks.md).
     """
     y, f, y_new, y_old, work = V[0], V[1], V[2], V[3], V[4]
     g, g_new = G[0], G[1]
@@ -374,15 +375,16 @@ def any_crosses(g, g_new, direction):
     return False
 
 
-def locate(case, t_old, t, y_old, K, Q, g, g_new, p, direction, terminal, hits, count, scratch, order, y_at):
+def locate(case, t_old, t, y_old, K, Q, G, p, direction, terminal, hits, count, order, y_at):
     """``ivp.handle_events`` after a step from ``t_old`` to ``t`` in which an event crosses.
 
     Records the crossings (up to and including the first terminal one, in time order) in
-    ``hits``; ``g`` becomes the events at ``t`` (``g_new``). Returns ``(terminal time or inf,
-    hits, count)``. ``scratch``, ``order`` and ``y_at`` are work space.
+    ``hits``; ``G``'s rows are the events at ``t_old`` (``g``), which become those at ``t``
+    (``g_new``), then work space, as ``order`` and ``y_at`` are. Returns ``(terminal time or
+    inf, hits, count)``.
     """
+    g, g_new, g_at, roots = G[0], G[1], G[2], G[3]
     m = g.size
-    g_at, roots = scratch[0], scratch[1]
     active = 0
     for k in range(m):
         if crosses(g, g_new, direction, k):
@@ -424,10 +426,9 @@ def fly(
     at ``t_bound``, 1 at a terminal event, -1 failed (``code`` says why, ``t_end`` where).
     """
     n, m = y0.size, direction.size
-    K, Q, V, G = np.empty((N_STAGES + 1, n)), np.empty((n, P.shape[1])), np.empty((5, n)), np.empty((2, m))
+    K, Q, V, G = np.empty((N_STAGES + 1, n)), np.empty((n, P.shape[1])), np.empty((5, n)), np.empty((4, m))
     y, f, y_new, y_old, work = V[0], V[1], V[2], V[3], V[4]
-    g, g_new, scratch = G[0], G[1], np.empty((2, m))
-    order, y_at = np.empty(m, dtype=np.int64), np.empty(n)
+    g, order, y_at = G[0], np.empty(m, dtype=np.int64), np.empty(n)
     y[:] = y0
     t = t0
     rhs(t, y, p, f)
@@ -443,22 +444,7 @@ def fly(
         )
         if crossed:
             stop, hits, count = locate(
-                case,
-                t_old,
-                t,
-                y_old,
-                K,
-                Q,
-                g,
-                g_new,
-                p,
-                direction,
-                terminal,
-                hits,
-                count,
-                scratch,
-                order,
-                y_at,
+                case, t_old, t, y_old, K, Q, G, p, direction, terminal, hits, count, order, y_at
             )
             if stop < np.inf:
                 dense(stop, t_old, t - t_old, y_old, Q, y_out)
