@@ -13,9 +13,11 @@ numpy path stays the default.
 
 A model takes part by naming, in its ``Ode.kernel``, a module of scalar functions numba can
 compile (``rhs(t, y, p, dydt)``, ``events(t, y, p, g)`` and ``EVENTS``, the names of the events
-in order; ``p`` is the case's parameters as floats in the order of its record's fields). numba
-is imported the first time a kernel is used; its compilation is cached on disk (``cache=True``),
-keyed by the model's module and the hash of its source, so a second run pays no compile time.
+in order; ``p`` is the case's parameters as floats in the order of its record's fields); they
+allocate no arrays, since the step loop that inlines them is compiled without numba's reference
+counts (:func:`flightsim.integrate._kernel.steps`). numba is imported the first time a kernel
+is used; its compilation is cached on disk (``cache=True``), keyed by the model's module and the
+hash of its source, so a second run pays no compile time.
 """
 
 from __future__ import annotations
