@@ -34,7 +34,7 @@ START, NON_FINITE, OVERFLOW, COLLAPSED, EVALUATIONS = 1, 2, 3, 4, 5
 """Why a case failed (worded by :data:`flightsim.integrate.compiled.WHY`)."""
 
 COMPILED = (
-    "combination",
+    "stage_sum",
     "rms_sum",
     "sane",
     "sane_step",
@@ -42,6 +42,7 @@ COMPILED = (
     "attempt",
     "error_norm",
     "step",
+    "steps",
     "interpolant",
     "dense",
     "event_value",
@@ -55,7 +56,7 @@ COMPILED = (
 )
 """The functions compiled per model, each seeing the model's ``rhs`` and ``events``."""
 INLINED = (
-    "combination",
+    "stage_sum",
     "rms_sum",
     "sane",
     "sane_step",
@@ -69,6 +70,8 @@ INLINED = (
     "any_crosses",
 )
 """Those compiled into their callers (a call between compiled functions costs reference counts)."""
+UNCOUNTED = ("steps",)
+"""Those compiled without numba's reference counts (they allocate nothing; see :func:`steps`)."""
 
 
 def rhs(t, y, p, dydt):  # pragma: no cover - replaced by the model's
@@ -87,9 +90,9 @@ def fma(a, b, c):  # pragma: no cover - replaced by LLVM's fused multiply-add
     raise NotImplementedError
 
 
-def combination(K, row, count, out):
-    """``out[i] = sum(K[j, i] * w[j] for j < count)`` with ``w = WEIGHTS[row]``, rounded as
-    ``np.dot(K[:count].T, w)`` rounds it.
+def stage_sum(K, row, count, i):
+    """``sum(K[j, i] * w[j] for j < count)`` with ``w = WEIGHTS[row]``, rounded as entry ``i``
+    of ``np.dot(K[:count].T, w)`` is rounded.
 
     scipy forms its stage sums with ``np.dot``, which hands them to OpenBLAS's ``dgemv_n``
     kernel; summed in another order, a case's steps drift from its ``solve_ivp`` run's by
@@ -97,30 +100,28 @@ def combination(K, row, count, out):
     states the x86-64 FMA kernel sums each block of four columns as ``((w1 K1 + w0 K0) + w2 K2)
     + w3 K3`` (each ``+`` fused with its product), a pair as ``w1 K1 + w0 K0`` (fused), a single
     column plainly, and adds the blocks; the remaining rows are one fused chain (fewer than four
-    states take another path of OpenBLAS's: their steps agree to rounding only). The loops run
-    over the states innermost, so that the compiler can vectorise them as the kernel does.
+    states take another path of OpenBLAS's: their steps agree to rounding only). One state at a
+    time, in scalar code: vector loads of a stage just stored state by state would wait for the
+    stores (no store forwarding), which cost more than four states gain.
     """
     n = K.shape[1]
-    blocked = n - n % 4
-    for i in range(n):
-        out[i] = 0.0
+    total = 0.0
+    if i >= n - n % 4:  # the rows after the last block of four
+        for j in range(count):
+            total = fma(K[j, i], WEIGHTS[row, j], total)
+        return total
     j = 0
     while count - j >= 4:
-        for i in range(blocked):
-            part = fma(K[j, i], WEIGHTS[row, j], K[j + 1, i] * WEIGHTS[row, j + 1])
-            part = fma(K[j + 2, i], WEIGHTS[row, j + 2], part)
-            out[i] = out[i] + fma(K[j + 3, i], WEIGHTS[row, j + 3], part)
+        part = fma(K[j, i], WEIGHTS[row, j], K[j + 1, i] * WEIGHTS[row, j + 1])
+        part = fma(K[j + 2, i], WEIGHTS[row, j + 2], part)
+        total = total + fma(K[j + 3, i], WEIGHTS[row, j + 3], part)
         j += 4
     if count - j >= 2:
-        for i in range(blocked):
-            out[i] = out[i] + fma(K[j, i], WEIGHTS[row, j], K[j + 1, i] * WEIGHTS[row, j + 1])
+        total = total + fma(K[j, i], WEIGHTS[row, j], K[j + 1, i] * WEIGHTS[row, j + 1])
         j += 2
     if count - j == 1:
-        for i in range(blocked):
-            out[i] = out[i] + K[j, i] * WEIGHTS[row, j]
-    for i in range(blocked, n):  # the rows after the last block of four
-        for j in range(count):
-            out[i] = fma(K[j, i], WEIGHTS[row, j], out[i])
+        total = total + K[j, i] * WEIGHTS[row, j]
+    return total
 
 
 def rms_sum(x, scale):
@@ -143,14 +144,13 @@ def sane(v):
     return 0
 
 
-def sane_step(K, y_new):
-    """:func:`sane` of the new stages ``K[1:]`` and state ``y_new`` together (no views: they cost)."""
-    code = sane(y_new)
+def sane_step(K, code):
+    """:func:`sane` of the new stages ``K[1:]`` and the new state together, ``code`` the state's."""
     for s in range(1, K.shape[0]):
         for i in range(K.shape[1]):
-            if not math.isfinite(K[s, i]):
-                return NON_FINITE
-            if abs(K[s, i]) > LARGE:
+            if not abs(K[s, i]) <= LARGE:  # one test for the common case: neither fault
+                if not math.isfinite(K[s, i]):
+                    return NON_FINITE
                 code = max(code, OVERFLOW)
     return code
 
@@ -176,40 +176,39 @@ def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, scale, y1, f1):
     return min(100 * h0, h1, interval, max_step)
 
 
-def attempt(t, y, f, h, p, K, y_new, work, stage):
-    """``rk.rk_step``: the stages into ``K`` (``K[6]`` the derivative at ``t + h``), ``y_new``.
-
-    Each stage is evaluated into ``stage`` and copied into ``K``: a row view of ``K`` would
-    cost two reference counts a stage."""
+def attempt(t, y, f, h, p, K, y_new, work):
+    """``rk.rk_step``: the stages into ``K`` (``K[6]`` the derivative at ``t + h``), ``y_new``
+    -> :func:`sane` of ``y_new``, found in the loop that forms it (which the search for the
+    first bad entry keeps the compiler from vectorising: see :func:`stage_sum`)."""
     n = y.size
     for i in range(n):
         K[0, i] = f[i]
     for s in range(1, N_STAGES):
-        combination(K, s, s, work)
         for i in range(n):
-            work[i] = y[i] + work[i] * h
-        rhs(t + C[s] * h, work, p, stage)
-        for i in range(n):
-            K[s, i] = stage[i]
-    combination(K, B_ROW, N_STAGES, y_new)
+            work[i] = y[i] + stage_sum(K, s, s, i) * h
+        rhs(t + C[s] * h, work, p, K[s])
+    code = 0
     for i in range(n):
-        y_new[i] = y[i] + h * y_new[i]
-    rhs(t + h, y_new, p, stage)
-    for i in range(n):
-        K[N_STAGES, i] = stage[i]
+        y_new[i] = value = y[i] + h * stage_sum(K, B_ROW, N_STAGES, i)
+        if code == 0 and not abs(value) <= LARGE:
+            code = OVERFLOW if math.isfinite(value) else NON_FINITE
+    rhs(t + h, y_new, p, K[N_STAGES])
+    return code
 
 
-def error_norm(K, h, y, y_new, rtol, atol, work, scale):
-    """``RK45._estimate_error_norm``: RMS of ``h K^T E`` over ``atol + max(|y|, |y_new|) rtol``."""
+def error_norm(K, h, y, y_new, rtol, atol):
+    """``RK45._estimate_error_norm``: RMS of ``h K^T E`` over ``atol + max(|y|, |y_new|) rtol``
+    (as :func:`rms_sum`, in one loop: its running sum keeps the compiler from vectorising the
+    loads of ``K[6]``, stored a moment ago)."""
     n = y.size
-    combination(K, E_ROW, N_STAGES + 1, work)
+    total = 0.0
     for i in range(n):
-        work[i] = work[i] * h
-        scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-    return rms_sum(work, scale)
+        ratio = (stage_sum(K, E_ROW, N_STAGES + 1, i) * h) / (atol + max(abs(y[i]), abs(y_new[i])) * rtol)
+        total = fma(ratio, ratio, total)
+    return math.sqrt(total) / n**0.5
 
 
-def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale, stage, budget):
+def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, budget):
     """``RK45._step_impl``: attempts until one is accepted -> (code, t_new, next h_abs, evaluations).
 
     ``budget`` is the evaluations left to the case; a nonzero code is a failure.
@@ -229,12 +228,11 @@ def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale
             t_new = t_bound
         h = t_new - t
         h_abs = abs(h)
-        attempt(t, y, f, h, p, K, y_new, work, stage)
+        code = sane_step(K, attempt(t, y, f, h, p, K, y_new, work))
         evaluations += N_STAGES
-        code = sane_step(K, y_new)
         if code == 0 and evaluations > budget:
             code = EVALUATIONS
-        norm = error_norm(K, h, y, y_new, rtol, atol, work, scale)
+        norm = error_norm(K, h, y, y_new, rtol, atol)
         if code == 0 and not math.isfinite(norm):
             code = NON_FINITE
         if code:
@@ -246,6 +244,39 @@ def step(t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale
             return 0, t_new, h_abs * factor, evaluations
         h_abs *= max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT)
         rejected = True
+
+
+def steps(t, h_abs, nfev, n_steps, t_bound, max_step, rtol, atol, budget, p, K, V, G, direction, times):
+    """:func:`step` after step from ``t`` until ``t_bound``, a failure or a step in which an event
+    crosses -> ``(code, t_old, t, h_abs, nfev, n_steps, crossed)``, as :func:`fly` counts them.
+
+    ``V`` holds the case's vectors by row (``y``, ``f``, ``y_new``, ``y_old``, work), ``G``'s
+    first two rows the events at the last step and at the new one. Compiled without numba's
+    reference counts (it allocates nothing, so that row views cost nothing): numba counts every
+    array handed to an inlined function with an atomic add, a third of the step's time when
+    :func:`fly` ran this loop itself (docs/benchmarks.md).
+    """
+    y, f, y_new, y_old, work = V[0], V[1], V[2], V[3], V[4]
+    g, g_new = G[0], G[1]
+    t_old = t
+    while t < t_bound:
+        code, t_new, h_abs, evaluations = step(
+            t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, budget - nfev
+        )
+        nfev += evaluations
+        if code:
+            return code, t_old, t, h_abs, nfev, n_steps, False
+        t_old, t = t, t_new
+        for i in range(y.size):  # loops: numba's slice copies cost more than the four numbers
+            y_old[i], y[i], f[i] = y[i], y_new[i], K[N_STAGES, i]
+        if n_steps < times.size:
+            times[n_steps] = t
+        n_steps += 1
+        if g.size:
+            events(t, y, p, g_new)
+            if any_crosses(g, g_new, direction):
+                return 0, t_old, t, h_abs, nfev, n_steps, True
+    return 0, t_old, t, h_abs, nfev, n_steps, False
 
 
 def interpolant(K, Q):
@@ -344,15 +375,16 @@ def any_crosses(g, g_new, direction):
     return False
 
 
-def locate(case, t_old, t, y_old, K, Q, g, g_new, p, direction, terminal, hits, count, scratch, order, y_at):
+def locate(case, t_old, t, y_old, K, Q, G, p, direction, terminal, hits, count, order, y_at):
     """``ivp.handle_events`` after a step from ``t_old`` to ``t`` in which an event crosses.
 
     Records the crossings (up to and including the first terminal one, in time order) in
-    ``hits``; ``g`` becomes the events at ``t`` (``g_new``). Returns ``(terminal time or inf,
-    hits, count)``. ``scratch``, ``order`` and ``y_at`` are work space.
+    ``hits``; ``G``'s rows are the events at ``t_old`` (``g``), which become those at ``t``
+    (``g_new``), then work space, as ``order`` and ``y_at`` are. Returns ``(terminal time or
+    inf, hits, count)``.
     """
+    g, g_new, g_at, roots = G[0], G[1], G[2], G[3]
     m = g.size
-    g_at, roots = scratch[0], scratch[1]
     active = 0
     for k in range(m):
         if crosses(g, g_new, direction, k):
@@ -393,16 +425,11 @@ def fly(
     ``times`` lasts). Returns ``(status, code, t_end, nfev, n_steps, hits, count)``: status 0
     at ``t_bound``, 1 at a terminal event, -1 failed (``code`` says why, ``t_end`` where).
     """
-    n = y0.size
-    K, Q = np.empty((N_STAGES + 1, n)), np.empty((n, P.shape[1]))
-    y, y_new, y_old, work, f = y0.copy(), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    g, g_new, scratch = np.empty(direction.size), np.empty(direction.size), np.empty((2, direction.size))
-    order, y_at, scale, stage = (
-        np.empty(direction.size, dtype=np.int64),
-        np.empty(n),
-        np.empty(n),
-        np.empty(n),
-    )
+    n, m = y0.size, direction.size
+    K, Q, V, G = np.empty((N_STAGES + 1, n)), np.empty((n, P.shape[1])), np.empty((5, n)), np.empty((4, m))
+    y, f, y_new, y_old, work = V[0], V[1], V[2], V[3], V[4]
+    g, order, y_at = G[0], np.empty(m, dtype=np.int64), np.empty(n)
+    y[:] = y0
     t = t0
     rhs(t, y, p, f)
     h_abs = initial_step(t, y, f, t_bound, max_step, rtol, atol, p, work, y_new, K[1])
@@ -412,39 +439,12 @@ def fly(
         code = START
     events(t, y, p, g)
     while code == 0 and t < t_bound:
-        code, t_new, h_abs, evaluations = step(
-            t, y, f, h_abs, t_bound, max_step, rtol, atol, p, K, y_new, work, scale, stage, budget - nfev
+        code, t_old, t, h_abs, nfev, n_steps, crossed = steps(
+            t, h_abs, nfev, n_steps, t_bound, max_step, rtol, atol, budget, p, K, V, G, direction, times
         )
-        nfev += evaluations
-        if code:
-            break
-        t_old, t = t, t_new
-        for i in range(n):  # loops: numba's slice copies cost more than the four numbers
-            y_old[i], y[i], f[i] = y[i], y_new[i], K[N_STAGES, i]
-        if n_steps < times.size:
-            times[n_steps] = t
-        n_steps += 1
-        if direction.size == 0:
-            continue
-        events(t, y, p, g_new)
-        if any_crosses(g, g_new, direction):
+        if crossed:
             stop, hits, count = locate(
-                case,
-                t_old,
-                t,
-                y_old,
-                K,
-                Q,
-                g,
-                g_new,
-                p,
-                direction,
-                terminal,
-                hits,
-                count,
-                scratch,
-                order,
-                y_at,
+                case, t_old, t, y_old, K, Q, G, p, direction, terminal, hits, count, order, y_at
             )
             if stop < np.inf:
                 dense(stop, t_old, t - t_old, y_old, Q, y_out)

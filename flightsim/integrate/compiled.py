@@ -13,9 +13,11 @@ numpy path stays the default.
 
 A model takes part by naming, in its ``Ode.kernel``, a module of scalar functions numba can
 compile (``rhs(t, y, p, dydt)``, ``events(t, y, p, g)`` and ``EVENTS``, the names of the events
-in order; ``p`` is the case's parameters as floats in the order of its record's fields). numba
-is imported the first time a kernel is used; its compilation is cached on disk (``cache=True``),
-keyed by the model's module and the hash of its source, so a second run pays no compile time.
+in order; ``p`` is the case's parameters as floats in the order of its record's fields); they
+allocate no arrays, since the step loop that inlines them is compiled without numba's reference
+counts (:func:`flightsim.integrate._kernel.steps`). numba is imported the first time a kernel
+is used; its compilation is cached on disk (``cache=True``), keyed by the model's module and the
+hash of its source, so a second run pays no compile time.
 """
 
 from __future__ import annotations
@@ -72,7 +74,9 @@ def kernel(module: str):
     tag = module.replace(".", "_") + "_" + hashlib.sha256(source).hexdigest()[:16]
     space = dict(vars(_kernel))
     space["fma"] = _fma(numba)
-    # Calls between compiled functions cost (reference counts): the small ones are inlined.
+    # Calls between compiled functions cost (reference counts): the small ones are inlined, and
+    # the step loop is compiled without numba's reference counting (_nrt=False, numba's option
+    # for code that allocates nothing: an array it holds is counted by its caller).
     # error_model="numpy": a division by zero gives inf or nan, as in numpy, not an exception.
     inline = numba.njit(cache=True, inline="always", error_model="numpy")
     space["rhs"] = inline(model.rhs)
@@ -81,9 +85,11 @@ def kernel(module: str):
         plain = getattr(_kernel, name)
         function = types.FunctionType(plain.__code__, space, name, plain.__defaults__)
         function.__qualname__ = f"{name}__{tag}"
-        space[name] = (inline if name in _kernel.INLINED else numba.njit(cache=True, error_model="numpy"))(
-            function
-        )
+        if name in _kernel.INLINED:
+            space[name] = inline(function)
+        else:
+            counted = name not in _kernel.UNCOUNTED
+            space[name] = numba.njit(cache=True, error_model="numpy", _nrt=counted)(function)
     return types.SimpleNamespace(
         cases=space["run_cases"], fly=space["fly"], events=tuple(getattr(model, "EVENTS", ()))
     )
