@@ -9,7 +9,9 @@ per-case Dormand-Prince taking the same steps, and a dispersion on 2 Dask worker
 2. Compiled peer: the same flights, one by one, through a Dormand-Prince 5(4) written in numba
    (scipy's tableau, initial step, controller and RMS error norm, touchdown located by bisection
    on the dense output): CPU time per case at 10,000 cases, and the share of cases taking the very
-   steps of the batch. Target: batch / peer <= 1.5x. Skipped without numba (``flightsim[fast]``).
+   steps of the batch, for the numpy batch and the compiled kernel. Target: the compiled kernel
+   (the batch path with ``flightsim[fast]``) / peer <= 1.5x; the numpy batch's ratio is printed.
+   Skipped without numba.
 3. Dask: a 1,000,000-draw glider dispersion on a local cluster of 2 worker processes against 1
    (wall time; ``dask[distributed]`` needed). Reported, no target (the ratio is the cores').
 
@@ -179,16 +181,20 @@ def compiled_peer(n: int, verdicts: Verdicts) -> None:
     started = time.process_time()
     peer = [fly(c, Y0, SETTINGS.rtol, SETTINGS.atol, SETTINGS.t_final) for c in cl]
     peer_cpu = (time.process_time() - started) / n
-    started = time.process_time()
-    ours = batch(cl)
-    ours_cpu = (time.process_time() - started) / n
-    same = np.mean(ours.n_steps == np.array([s for _, s in peer]))
     x_peer = np.array([x for x, _ in peer])
-    x_ours = ours.first("touchdown")[1][3]
-    print(f"compiled peer, {n:,} cases: batch {ours_cpu * 1e6:.1f} us a case, numba {peer_cpu * 1e6:.1f} us")
-    gap = np.max(np.abs(x_peer - x_ours))
-    print(f"  same steps in {same:.1%} of cases; touchdown ranges agree within {gap:.2g} ft")
-    verdicts.at_most("batch / compiled peer, CPU per case", ours_cpu / peer_cpu, 1.5)
+    print(f"compiled peer, {n:,} cases: numba {peer_cpu * 1e6:.1f} us a case")
+    for kernel in ("numpy", "compiled"):  # the target is the batch path's with flightsim[fast]
+        batch(cl[:2], kernel)  # the compiled kernel: numba imported, its cache loaded
+        started = time.process_time()
+        ours = batch(cl, kernel)
+        ours_cpu = (time.process_time() - started) / n
+        same = np.mean(ours.n_steps == np.array([s for _, s in peer]))
+        gap = np.max(np.abs(x_peer - ours.first("touchdown")[1][3]))
+        print(
+            f"  {kernel} batch {ours_cpu * 1e6:.1f} us a case = {ours_cpu / peer_cpu:.2f}x the peer; "
+            f"same steps as the peer in {same:.1%} of cases; touchdown ranges within {gap:.2g} ft"
+        )
+    verdicts.at_most("compiled batch / compiled peer, CPU per case", ours_cpu / peer_cpu, 1.5)
 
 
 def dask_workers(n: int) -> None:
