@@ -34,10 +34,16 @@ EXECUTOR: contextvars.ContextVar = contextvars.ContextVar("flightsim_executor", 
 :func:`flightsim.integrate.distributed.cluster` (a callable like :func:`pool.run_chunks`
 without ``workers``), None otherwise."""
 
-CHUNK_CASES = 4096
-"""Cases the batch RK45 advances together in one process: a larger batch runs as consecutive
-chunks of this many, whose working arrays stay in the processor's cache (the cost per case
-grows once they do not) and bound the memory the stepper needs, whatever the batch's size."""
+CHUNK_CASES = 8192
+"""Most cases the batch RK45 advances together in one process: a larger batch runs as
+consecutive chunks of equal size, at most this many, whose working arrays stay in the
+processor's cache and bound the memory the stepper needs, whatever the batch's size. The cost
+per case falls with the chunk (the interpreter's cost of a step is shared by its cases) until
+the arrays leave the cache: measured on 2026-12-16 (dev-2core, CPU time per case of a CL sweep), 16,384
+cases cost 289 us a case unchunked, 314 us in chunks of 8,192 and 323 us in chunks of 4,096;
+65,536 cases 348, 287 and 321 us. Chunks of equal size, because a small last chunk (5,000
+cases as 4,096 + 904) pays that interpreter cost for few cases: 451 us a case against 357 us
+for the 5,000 at once."""
 
 
 def simulate_batch(
@@ -169,7 +175,8 @@ def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outco
 
 
 def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outcomes:
-    """:func:`_rk45` on consecutive chunks of :data:`CHUNK_CASES` cases, gathered into one Outcomes.
+    """:func:`_rk45` on consecutive chunks of equal size, at most :data:`CHUNK_CASES` cases,
+    gathered into one Outcomes.
 
     BLAS runs on one thread meanwhile (:func:`~flightsim.integrate.threads.one_blas_thread`).
     """
@@ -178,8 +185,9 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
         with one_blas_thread():
             return _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
     out = Outcomes(n_states, n, events)
-    for start in range(0, n, CHUNK_CASES):
-        cases = np.arange(start, min(start + CHUNK_CASES, n))
+    size = -(-n // -(-n // CHUNK_CASES))  # n over the fewest chunks of at most CHUNK_CASES, rounded up
+    for start in range(0, n, size):
+        cases = np.arange(start, min(start + size, n))
         told = None
         if progress is not None:
             told = lambda fraction, a=start, size=cases.size: progress((a + fraction * size) / n)  # noqa: E731

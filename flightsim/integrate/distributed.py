@@ -26,20 +26,22 @@ import numpy as np
 from flightsim.integrate import batch
 from flightsim.integrate.params import take
 
-DASK_CHUNK_CASES = 4 * batch.CHUNK_CASES
+DASK_CHUNK_CASES = 16_384
 """Most cases a task sent to a Dask worker holds."""
+MIN_TASK_CASES = 4096
+"""Fewest cases a task holds (unless the batch has fewer): below that the batch RK45's cost per
+case rises (:data:`flightsim.integrate.batch.CHUNK_CASES`)."""
 
 
 def chunk_cases(n: int, threads: int) -> int:
     """Cases a task of an ``n``-case batch holds on a cluster of ``threads`` worker threads.
 
     Two tasks a thread at least, so that no worker waits on one large last task (20,000 draws
-    in tasks of 16,384 kept one of two workers idle most of the run); at least
-    :data:`~flightsim.integrate.batch.CHUNK_CASES`, below which the batch RK45's cost per case
-    rises; at most :data:`DASK_CHUNK_CASES`.
+    in tasks of 16,384 kept one of two workers idle most of the run); from
+    :data:`MIN_TASK_CASES` to :data:`DASK_CHUNK_CASES`.
     """
     share = -(-n // (2 * max(threads, 1)))
-    return max(batch.CHUNK_CASES, min(DASK_CHUNK_CASES, share))
+    return max(MIN_TASK_CASES, min(DASK_CHUNK_CASES, share))
 
 
 SHARED = ("flightsim", "numpy", "scipy")

@@ -261,6 +261,24 @@ def test_chunks_of_the_batch_do_not_change_the_answer_to_the_last_bit(monkeypatc
     assert all(n >= 1 for n in blas_threads())  # the BLAS threads are given back afterwards
 
 
+def test_a_large_batch_is_cut_into_chunks_of_equal_size(monkeypatch):
+    # 90 cases in chunks of at most 16 are six of 15, not five of 16 and a last one of 10: a
+    # small last chunk pays the stepper's cost per step for few cases.
+    from flightsim.integrate import batch as runner
+
+    sizes = []
+    real = runner._rk45
+
+    def counted(rhs, y0, *args):
+        sizes.append(y0.shape[1])
+        return real(rhs, y0, *args)
+
+    monkeypatch.setattr(runner, "CHUNK_CASES", 16)
+    monkeypatch.setattr(runner, "_rk45", counted)
+    glider_batch(np.linspace(0.3, 1.8, 90), workers=1)
+    assert sizes == [15] * 6
+
+
 def test_blas_runs_on_one_thread_while_the_batch_steps(monkeypatch):
     from flightsim.integrate.threads import blas_threads
 

@@ -192,14 +192,14 @@ def test_cluster_options_that_cannot_go_together_are_usage_errors(tmp_path, args
     [
         (20_000, 2, 5_000),  # two tasks a worker: not 16,384 + 3,616
         (1_000_000, 2, 16_384),  # many tasks, none over DASK_CHUNK_CASES
-        (5_000, 2, 4_096),  # none under the batch's CHUNK_CASES
+        (5_000, 2, 4_096),  # none under MIN_TASK_CASES
         (100_000, 0, 16_384),  # a cluster that reports no threads yet
     ],
 )
 def test_a_batch_is_cut_into_two_tasks_a_worker_thread_within_the_bounds(n, threads, size):
-    from flightsim.integrate import batch, distributed
+    from flightsim.integrate import distributed
 
     assert distributed.chunk_cases(n, threads) == size
     tasks = -(-n // size)
-    assert batch.CHUNK_CASES <= size <= distributed.DASK_CHUNK_CASES
-    assert tasks >= min(2 * max(threads, 1), n // batch.CHUNK_CASES)
+    assert distributed.MIN_TASK_CASES <= size <= distributed.DASK_CHUNK_CASES
+    assert tasks >= min(2 * max(threads, 1), n // distributed.MIN_TASK_CASES)
