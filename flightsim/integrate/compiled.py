@@ -88,11 +88,25 @@ def kernel(module: str):
         if name in _kernel.INLINED:
             space[name] = inline(function)
         else:
-            counted = name not in _kernel.UNCOUNTED
-            space[name] = numba.njit(cache=True, error_model="numpy", _nrt=counted)(function)
+            uncounted = _without_counts() if name in _kernel.UNCOUNTED else {}
+            space[name] = numba.njit(cache=True, error_model="numpy", **uncounted)(function)
     return types.SimpleNamespace(
         cases=space["run_cases"], fly=space["fly"], events=tuple(getattr(model, "EVENTS", ()))
     )
+
+
+def _without_counts() -> dict:
+    """``{"_nrt": False}`` where this numba has that private option, else nothing.
+
+    numba refuses an option it does not know only when it compiles (a ``KeyError``); a numba
+    without this one compiles the step loop with its reference counts instead: slower (about a
+    third, 2026-12-16), the same answer.
+    """
+    try:
+        from numba.core.cpu import CPUTargetOptions
+    except ImportError:
+        return {}
+    return {"_nrt": False} if hasattr(CPUTargetOptions, "_nrt") else {}
 
 
 def _fma(numba):

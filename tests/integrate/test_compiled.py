@@ -224,3 +224,13 @@ def test_forked_workers_inherit_the_kernel_the_parent_loaded():
     assert "landed 2400" in out.stdout
     loads = [line for line in out.stdout.splitlines() if "data loaded" in line and "run_cases" in line]
     assert len(loads) == 1, out.stdout
+
+
+def test_the_step_loop_skips_reference_counts_only_where_numba_has_the_option(monkeypatch):
+    # `_nrt` is numba's private option: a numba without it must compile the loop counted, not
+    # fail at the first call with "Unrecognized options".
+    import types
+
+    assert compiled._without_counts() == {"_nrt": False}  # this numba has it
+    monkeypatch.setitem(sys.modules, "numba.core.cpu", types.SimpleNamespace(CPUTargetOptions=object))
+    assert compiled._without_counts() == {}
