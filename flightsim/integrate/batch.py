@@ -43,7 +43,9 @@ the arrays leave the cache: measured on 2026-12-16 (dev-2core, CPU time per case
 cases cost 289 us a case unchunked, 314 us in chunks of 8,192 and 323 us in chunks of 4,096;
 65,536 cases 348, 287 and 321 us. Chunks of equal size, because a small last chunk (5,000
 cases as 4,096 + 904) pays that interpreter cost for few cases: 451 us a case against 357 us
-for the 5,000 at once."""
+for the 5,000 at once. Re-measured once the events' roots were found many steps' at once
+(``rk45.Batch.settle``): 65,536 cases cost 259 to 321 us a case in chunks of 8,192, 254 to 335
+in chunks of 16,384 and 276 to 297 in chunks of 4,096, within the machine's noise of each other."""
 
 
 def simulate_batch(
@@ -214,9 +216,13 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
 def _guard(batch: Batch, deadline: float, limit: float) -> None:
     """Stop the cases whose state or derivative left :data:`LARGE` (the error norm would overflow),
     and every case still running past the wall-clock ``deadline``."""
+    late_now = time.perf_counter() > deadline
+    in_bounds = np.abs(batch.y).max(initial=0.0) <= LARGE and np.abs(batch.f).max(initial=0.0) <= LARGE
+    if in_bounds and not late_now:
+        return  # the usual step: every case in bounds (a NaN fails the comparison, as it should)
     with np.errstate(invalid="ignore"):
         huge = ~((np.abs(batch.y) <= LARGE).all(axis=0) & (np.abs(batch.f) <= LARGE).all(axis=0))
-    late = np.ones_like(huge) if time.perf_counter() > deadline else np.zeros_like(huge)
+    late = np.full_like(huge, late_now)
     if huge.any():
         batch._fail(np.flatnonzero(huge), f"the state or its derivative grew beyond {LARGE:.0e} (overflow)")
     if late.any():

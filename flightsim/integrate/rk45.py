@@ -29,6 +29,9 @@ N_STAGES = RK45.n_stages  # 6; K holds one more row, the FSAL derivative at the 
 ERROR_EXPONENT = -1.0 / (RK45.error_estimator_order + 1)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 EPS = np.finfo(float).eps
+PENDING_CROSSINGS = 4096
+"""Crossings a batch holds before finding their roots (:meth:`Batch.settle`): enough that a
+small batch settles once or twice in its whole run, few enough to bound the interpolants held."""
 
 Fun = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (t of shape (n,), y of shape (s, n))
 
@@ -76,10 +79,9 @@ def attempt(fun: Fun, t, y, f, h) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def step_factor(error_norm: np.ndarray, rejected_before: np.ndarray) -> np.ndarray:
     """scipy's step-size factor: growth after an accepted step, shrink after a rejected one."""
     with np.errstate(divide="ignore"):
-        grow = np.where(
-            error_norm == 0, MAX_FACTOR, np.minimum(MAX_FACTOR, SAFETY * error_norm**ERROR_EXPONENT)
-        )
-        shrink = np.maximum(MIN_FACTOR, SAFETY * error_norm**ERROR_EXPONENT)
+        factor = SAFETY * error_norm**ERROR_EXPONENT
+    grow = np.where(error_norm == 0, MAX_FACTOR, np.minimum(MAX_FACTOR, factor))
+    shrink = np.maximum(MIN_FACTOR, factor)
     grow = np.where(rejected_before, np.minimum(1.0, grow), grow)
     return np.where(error_norm < 1, grow, shrink)
 
@@ -166,6 +168,9 @@ class Batch(Outcomes):
     def __init__(self, rhs, params, events, settings, stops, ends):
         self.rhs, self.params, self.events = rhs, params, list(events)
         self.terminal = [k for k, e in enumerate(self.events) if e.terminal]
+        self.directions = np.array([float(e.direction) for e in self.events]).reshape(-1, 1)
+        self.pending: list[tuple] = []  # crossings waiting for their roots (see settle)
+        self.n_pending = 0
         self.stops, self.ends = stops, ends
         self.rtol, self.atol = settings.rtol, settings.atol
         self.max_step = settings.max_step or math.inf
@@ -219,9 +224,10 @@ class Batch(Outcomes):
 
     def _events_at(self, t, y, j) -> np.ndarray:
         p = self.p if isinstance(j, slice) else take(self.p, j, self.idx.size)
-        return np.array([np.broadcast_to(e.function(t, y, p), t.shape) for e in self.events]).reshape(
-            len(self.events), t.size
-        )
+        g = np.empty((len(self.events), t.size))
+        for k, event in enumerate(self.events):
+            g[k] = event.function(t, y, p)  # a scalar or one value per case, broadcast
+        return g
 
     def _fail(self, j: np.ndarray, why: str) -> None:
         for k in j:
@@ -230,11 +236,14 @@ class Batch(Outcomes):
             self.messages[case] = f"the integration failed at t = {self.t[k]:.6g} s: {why}."
 
     def _retire(self, ended: np.ndarray) -> None:
+        """Drop the ``ended`` cases from the active set; the last one out settles the events."""
         keep = ~ended
         self.p = take(self.params, self.idx[keep], self.ends.size)
         self.idx, self.t, self.y, self.f = self.idx[keep], self.t[keep], self.y[:, keep], self.f[:, keep]
         self.h_abs, self.rejected, self.stop = self.h_abs[keep], self.rejected[keep], self.stop[keep]
         self.g = self.g[:, keep]
+        if not self.idx.size:
+            self.settle()
 
     def step(self) -> None:
         """One attempt for every active case (scipy's RK45 `_step_impl`, case by case)."""
@@ -254,12 +263,13 @@ class Batch(Outcomes):
             accepted = finite & (error_norm < 1)
             self.h_abs = np.abs(h) * step_factor(error_norm, self.rejected)
             collapsed = finite & ~accepted & (self.h_abs < min_step)
-            self._fail(np.flatnonzero(~finite), "the state or its derivative became non-finite")
-            self._fail(np.flatnonzero(collapsed), "the step size collapsed (stiff or singular?)")
             self.rejected = ~accepted
             too_long = self.n_steps[self.idx] >= MAX_EVALUATIONS // 6
-            self._fail(np.flatnonzero(too_long), f"took more than {MAX_EVALUATIONS:,} evaluations")
             ended = ~finite | collapsed | too_long
+            if ended.any():
+                self._fail(np.flatnonzero(~finite), "the state or its derivative became non-finite")
+                self._fail(np.flatnonzero(collapsed), "the step size collapsed (stiff or singular?)")
+                self._fail(np.flatnonzero(too_long), f"took more than {MAX_EVALUATIONS:,} evaluations")
 
             # Accepted steps move on (masks, not index copies: nearly every case is accepted).
             self.n_steps[self.idx] += accepted
@@ -281,42 +291,65 @@ class Batch(Outcomes):
             self._retire(ended)
 
     def _locate_events(self, accepted, t_old, y_old, h, K) -> np.ndarray:
-        """Record the crossings inside the accepted steps; True where a terminal one ends the case.
+        """Note the crossings inside the accepted steps; True where a terminal one ends the case.
 
         scipy's rules: a crossing counts when ``g`` goes from <= 0 to >= 0 (up) or the reverse
         (down) as ``direction`` asks; roots lie on the step's dense output; crossings after a
-        terminal one are dropped.
+        terminal one are dropped. Whether a terminal event ends the case needs no root, so the
+        roots wait (with each step's interpolant) to be found many steps' at once by
+        :meth:`settle`: a root-finding pass costs the interpreter about the same for one case as
+        for thousands, and a small batch would otherwise pay one for nearly every step.
         """
+        stopped = np.zeros(accepted.size, dtype=bool)
         if not self.events:
-            return np.zeros(accepted.size, dtype=bool)
+            return stopped
         g_old, g_new = self.g, self._events_at(self.t, self.y, slice(None))
         self.g = np.where(accepted, g_new, g_old)
         up = accepted & (g_old <= 0) & (g_new >= 0)
         down = accepted & (g_old >= 0) & (g_new <= 0)
-        c = np.flatnonzero((up | down).any(axis=0))
+        d = self.directions
+        cross = (up & (d > 0)) | (down & (d < 0)) | ((up | down) & (d == 0))
+        c = np.flatnonzero(cross.any(axis=0))
         if not c.size:
-            return np.zeros(accepted.size, dtype=bool)
+            return stopped
         # Only the few cases with a crossing in this step are interpolated.
-        Q = interpolant(K[:, :, c])
-        t_old, y_old, h, g_old, g_new = t_old[c], y_old[:, c], h[c], g_old[:, c], g_new[:, c]
-        up, down = up[:, c], down[:, c]
-        p = take(self.p, c, self.idx.size)
+        noted = (self.idx[c], interpolant(K[:, :, c]), t_old[c], h[c], y_old[:, c], g_old[:, c], g_new[:, c])
+        self.pending.append((*noted, cross[:, c]))
+        self.n_pending += c.size
+        if self.terminal:
+            stopped[c] = cross[self.terminal][:, c].any(axis=0)
+        if self.n_pending >= PENDING_CROSSINGS:
+            self.settle()
+        return stopped
+
+    def settle(self) -> None:
+        """Find the roots of the crossings noted since the last call and record the events' hits,
+        and the end of the cases a terminal one stopped.
+
+        Every case's roots are its own (:func:`find_roots` works case by case), so they do not
+        depend on which steps are settled together.
+        """
+        if not self.pending:
+            return
+        parts = [np.concatenate(part, axis=-1) for part in zip(*self.pending, strict=True)]
+        self.pending, self.n_pending = [], 0
+        cases, Q, t_old, h, y_old, g_old, g_new, cross = parts
+        p = take(self.params, cases, self.ends.size)
         roots = np.full(g_new.shape, np.nan)
         for k, event in enumerate(self.events):
-            d = event.direction
-            cross = np.flatnonzero((up[k] & (d > 0)) | (down[k] & (d < 0)) | ((up[k] | down[k]) & (d == 0)))
-            if cross.size:
-                p_cross = take(p, cross, c.size)
-                roots[k, cross] = find_roots(
-                    lambda t, y, e=event, p=p_cross: e.function(t, y, p),
-                    Q[:, :, cross],
-                    t_old[cross],
-                    h[cross],
-                    y_old[:, cross],
-                    g_old[k, cross],
-                    g_new[k, cross],
+            j = np.flatnonzero(cross[k])
+            if j.size:
+                p_j = take(p, j, cases.size)
+                roots[k, j] = find_roots(
+                    lambda t, y, e=event, p=p_j: e.function(t, y, p),
+                    Q[:, :, j],
+                    t_old[j],
+                    h[j],
+                    y_old[:, j],
+                    g_old[k, j],
+                    g_new[k, j],
                 )
-        stop_at = np.full(c.size, np.inf)
+        stop_at = np.full(cases.size, np.inf)
         if self.terminal:
             stop_at = np.fmin.reduce(
                 np.where(np.isnan(roots[self.terminal]), np.inf, roots[self.terminal]), axis=0
@@ -325,11 +358,8 @@ class Batch(Outcomes):
             j = np.flatnonzero(roots[k] <= stop_at)
             if j.size:
                 y_j = dense(Q[:, :, j], t_old[j], h[j], y_old[:, j], roots[k, j])
-                self.hits[event.name].append((self.idx[c[j]], roots[k, j], y_j))
+                self.hits[event.name].append((cases[j], roots[k, j], y_j))
                 ends_here = roots[k, j] == stop_at[j]
-                cases = self.idx[c[j[ends_here]]]
-                self.status[cases], self.t_end[cases] = 1, roots[k, j[ends_here]]
-                self.final[:, cases] = y_j[:, ends_here]
-        stopped = np.zeros(accepted.size, dtype=bool)
-        stopped[c] = np.isfinite(stop_at)
-        return stopped
+                ended = cases[j[ends_here]]
+                self.status[ended], self.t_end[ended] = 1, roots[k, j[ends_here]]
+                self.final[:, ended] = y_j[:, ends_here]

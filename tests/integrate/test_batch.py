@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -259,6 +260,54 @@ def test_chunks_of_the_batch_do_not_change_the_answer_to_the_last_bit(monkeypatc
     assert told == sorted(told) and 0 < told[-1] <= 1
     assert cut.messages == whole.messages
     assert all(n >= 1 for n in blas_threads())  # the BLAS threads are given back afterwards
+
+
+def test_roots_settled_at_every_crossing_or_at_the_end_are_the_same_to_the_last_bit(monkeypatch):
+    # The batch notes each step's crossings and finds their roots later, many steps' at once
+    # (Batch.settle); settling after every step that has one (the threshold at 1) must give
+    # the same events, ends and final states, in the same order.
+    from flightsim.integrate import rk45
+
+    rng = np.random.default_rng(3)
+    cl = rng.uniform(0.3, 1.8, 60)
+    late = glider_batch(cl, workers=1)
+    monkeypatch.setattr(rk45, "PENDING_CROSSINGS", 1)
+    settled, settle = [], rk45.Batch.settle
+    monkeypatch.setattr(rk45.Batch, "settle", lambda self: settled.append(1) or settle(self))
+    early = glider_batch(cl, workers=1)
+    assert len(settled) > 50  # settled over and over, not once at the end
+    for field in ("t_end", "final", "status", "nfev", "n_steps"):
+        np.testing.assert_array_equal(getattr(early, field), getattr(late, field))
+    for name in late.events:
+        a, b = late.events[name], early.events[name]
+        np.testing.assert_array_equal(a.case, b.case)
+        np.testing.assert_array_equal(a.t, b.t)
+        np.testing.assert_array_equal(a.y, b.y)
+    assert np.all(late.status == 1) and np.isfinite(late.t_end).all()
+
+
+def test_a_case_stopped_by_its_event_keeps_its_end_when_the_last_case_overflows():
+    # The overflow guard retires the last case still running; the touchdown the other case
+    # crossed earlier, still waiting for its root, must be settled then, not lost.
+    def blows_up_for_high_cl(t, y, p):  # the second case climbs as e^(t/2): beyond 1e150 at t = 675 s
+        return np.where(p.cl > 1.0, 0.5 * y, model.rhs(t, y, p))
+
+    cl = np.array([0.5, 1.5])
+    batch = simulate_batch(
+        blows_up_for_high_cl,
+        np.repeat(Y0.vector()[:, None], 2, axis=1),
+        per_case(P, cl=cl),
+        SETTINGS,
+        names=NAMES,
+        events=EVENTS,
+        workers=1,
+    )
+    assert list(batch.status) == [1, -1]
+    overflow = r"the integration failed at t = 6\d\d\.?\d* s: .* grew beyond 1e\+150 \(overflow\)\."
+    assert re.fullmatch(overflow, batch.messages[1])
+    reference = single(0.5)
+    assert batch.t_end[0] == pytest.approx(reference.t[-1], rel=1e-12)
+    assert batch.first("touchdown")[0][0] == batch.t_end[0]
 
 
 def test_a_large_batch_is_cut_into_chunks_of_equal_size(monkeypatch):
