@@ -3,9 +3,9 @@ per-case Dormand-Prince taking the same steps, and a dispersion on 2 Dask worker
 
 1. Cost per case: glider flights (CL drawn uniformly in 0.3..1.8, RK45 at rtol = atol = 1e-8,
    touchdown and land events) as one batch in this process (``workers=1``), CPU time per case
-   for 1e3, 1e4, 1e5 and 1e6 cases, through the numpy batch and through the compiled kernel
-   (``simulation.kernel: compiled``; skipped without numba). Target, for each: every size
-   within 1.3x of the cheapest per case.
+   for 1e3, 1e4, 1e5 and 1e6 cases (the least of up to 3 runs), through the numpy batch and
+   through the compiled kernel (``simulation.kernel: compiled``; skipped without numba).
+   Target, for each: every size within 1.3x of the cheapest per case.
 2. Compiled peer: the same flights, one by one, through a Dormand-Prince 5(4) written in numba
    (scipy's tableau, initial step, controller and RMS error norm, touchdown located by bisection
    on the dense output): CPU time per case at 10,000 cases, and the share of cases taking the very
@@ -34,6 +34,8 @@ from flightsim.models.glider import equations as model
 from flightsim.studies import flight
 
 SETTINGS = Settings(3600.0, 0.1, rtol=1e-8, atol=1e-8)
+REPEAT_WITHIN_S = 20.0
+"""A size is run again (3 runs at most) while its runs have taken less CPU time than this."""
 P = model.GliderParams()
 Y0 = model.GliderInitial().vector()
 
@@ -66,14 +68,17 @@ def cost_per_case(sizes, verdicts: Verdicts, kernel: str = "numpy") -> None:
         except ImportError:
             print("cost per case, compiled kernel: skipped (pip install 'flightsim[fast]')")
             return
-    print(f"cost per case, {kernel} batch in one process (CPU time):")
+    print(f"cost per case, {kernel} batch in one process (CPU time, the least of up to 3 runs):")
     per = {}
     for n in sizes:
         cl = draws(n)
-        started = time.process_time()
-        batch(cl, kernel)
-        per[n] = (time.process_time() - started) / n
-        print(f"  {n:>9,} cases: {per[n] * 1e6:7.1f} us a case")
+        runs = []
+        while len(runs) < 3 and sum(runs) < REPEAT_WITHIN_S:  # a shared machine's noise only adds
+            started = time.process_time()
+            batch(cl, kernel)
+            runs.append(time.process_time() - started)
+        per[n] = min(runs) / n
+        print(f"  {n:>9,} cases: {per[n] * 1e6:7.1f} us a case ({len(runs)} run{'s' * (len(runs) > 1)})")
     worst = max(per, key=per.get)
     verdicts.at_most(
         f"cost per case, {kernel}: costliest size ({worst:,}) / cheapest",

@@ -38,7 +38,7 @@ Fun = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (t of shape (n,), y of s
 
 def rms(x: np.ndarray) -> np.ndarray:
     """RMS over the states (axis 0) of each case: scipy's ``norm`` case by case."""
-    return np.sqrt(np.mean(x * x, axis=0))
+    return np.sqrt(np.add.reduce(x * x, axis=0) / x.shape[0])  # np.mean's sum and division
 
 
 def initial_step(fun: Fun, t0, y0, f0, t_bound, max_step, rtol, atol) -> np.ndarray:
@@ -168,7 +168,8 @@ class Batch(Outcomes):
     def __init__(self, rhs, params, events, settings, stops, ends):
         self.rhs, self.params, self.events = rhs, params, list(events)
         self.terminal = [k for k, e in enumerate(self.events) if e.terminal]
-        self.directions = np.array([float(e.direction) for e in self.events]).reshape(-1, 1)
+        directions = np.array([float(e.direction) for e in self.events]).reshape(-1, 1)
+        self.upward, self.downward = directions >= 0, directions <= 0  # 0: both ways
         self.pending: list[tuple] = []  # crossings waiting for their roots (see settle)
         self.n_pending = 0
         self.stops, self.ends = stops, ends
@@ -177,16 +178,43 @@ class Batch(Outcomes):
 
     # -- right-hand side, limited to a subset ``j`` of the active cases ---------------------
     def _fun(self, j: np.ndarray | None = None) -> Callable:
-        """The right-hand side of active cases ``j`` (all when None), t taken from the left at a switch."""
+        """The right-hand side of active cases ``j`` (all when None), t taken from the left at a switch.
+
+        All cases' is kept until the active set or a case's segment changes (:meth:`_changed`).
+        """
+        if j is None and self._all_fun is not None:
+            return self._all_fun
         stop = self.stop if j is None else self.stop[j]
         cases = self.idx if j is None else self.idx[j]
         p = self.p if j is None else take(self.p, j, self.idx.size)
         bound = self.stops[cases, stop]
         switching = bound < self.ends[cases]
+        rhs = self.rhs
         if not switching.any():
-            return lambda t, y: self.rhs(t, y, p)
-        segment_end = np.where(switching, bound, np.inf)
-        return lambda t, y: self.rhs(np.where(t < segment_end, t, np.nextafter(segment_end, -np.inf)), y, p)
+
+            def fun(t, y):
+                return rhs(t, y, p)
+
+        else:
+            segment_end = np.where(switching, bound, np.inf)
+            left_of_end = np.nextafter(segment_end, -np.inf)
+
+            def fun(t, y):
+                return rhs(np.where(t < segment_end, t, left_of_end), y, p)
+
+        if j is None:
+            self._all_fun = fun
+        return fun
+
+    def _bound(self) -> np.ndarray:
+        """Each active case's next switching time or end (kept until :meth:`_changed`)."""
+        if self._all_bound is None:
+            self._all_bound = self.stops[self.idx, self.stop]
+        return self._all_bound
+
+    def _changed(self) -> None:
+        """Forget what :meth:`_fun` and :meth:`_bound` keep: the active set or a segment changed."""
+        self._all_fun = self._all_bound = None
 
     def fraction_done(self) -> float:
         """Share of the batch's simulated time covered so far (finished cases count whole)."""
@@ -196,6 +224,7 @@ class Batch(Outcomes):
 
     def _restart(self, j: np.ndarray) -> None:
         """Start (or restart after a switching time) cases ``j``: fresh derivative and first step."""
+        self._changed()
         cases = self.idx[j]
         p = take(self.p, j, self.idx.size)
         self.nfev[cases] += 2  # this derivative and one more inside initial_step
@@ -215,6 +244,7 @@ class Batch(Outcomes):
         self.t, self.y = np.full(n, float(t0)), y0.copy()
         self.f, self.h_abs = np.empty_like(y0), np.empty(n)
         self.rejected, self.stop = np.zeros(n, dtype=bool), np.zeros(n, dtype=int)
+        self._changed()
         with np.errstate(all="ignore"):
             self._restart(np.arange(n))
             self.g = self._events_at(self.t, self.y, slice(None))
@@ -242,6 +272,7 @@ class Batch(Outcomes):
         self.idx, self.t, self.y, self.f = self.idx[keep], self.t[keep], self.y[:, keep], self.f[:, keep]
         self.h_abs, self.rejected, self.stop = self.h_abs[keep], self.rejected[keep], self.stop[keep]
         self.g = self.g[:, keep]
+        self._changed()
         if not self.idx.size:
             self.settle()
 
@@ -251,9 +282,11 @@ class Batch(Outcomes):
             t, y = self.t, self.y
             min_step = 10 * np.abs(np.nextafter(t, np.inf) - t)
             fresh = ~self.rejected
-            h_abs = np.where(fresh & (self.h_abs > self.max_step), self.max_step, self.h_abs)
+            h_abs = self.h_abs
+            if self.max_step < math.inf:
+                h_abs = np.where(fresh & (h_abs > self.max_step), self.max_step, h_abs)
             h_abs = np.where(fresh & (h_abs < min_step), min_step, h_abs)
-            bound = self.stops[self.idx, self.stop]
+            bound = self._bound()
             t_new = np.minimum(t + h_abs, bound)
             h = t_new - t
             y_new, K, err = attempt(self._fun(), t, y, self.f, h)
@@ -278,15 +311,17 @@ class Batch(Outcomes):
             self.f = np.where(accepted, K[-1], self.f)
             stopped = self._locate_events(accepted, t, y, h, K)
 
+            ended |= stopped
             reached = accepted & (t_new >= bound) & ~stopped
-            at_end = reached & (bound >= self.ends[self.idx])
-            self.t_end[self.idx[at_end]] = self.t[at_end]
-            self.final[:, self.idx[at_end]] = self.y[:, at_end]
-            ended |= stopped | at_end
-            switch = np.flatnonzero(reached & ~at_end)
-            if switch.size:
-                self.stop[switch] += 1
-                self._restart(switch)
+            if reached.any():  # at the end, or at a switching time
+                at_end = reached & (bound >= self.ends[self.idx])
+                self.t_end[self.idx[at_end]] = self.t[at_end]
+                self.final[:, self.idx[at_end]] = self.y[:, at_end]
+                ended |= at_end
+                switch = np.flatnonzero(reached & ~at_end)
+                if switch.size:
+                    self.stop[switch] += 1
+                    self._restart(switch)
         if ended.any():
             self._retire(ended)
 
@@ -307,8 +342,7 @@ class Batch(Outcomes):
         self.g = np.where(accepted, g_new, g_old)
         up = accepted & (g_old <= 0) & (g_new >= 0)
         down = accepted & (g_old >= 0) & (g_new <= 0)
-        d = self.directions
-        cross = (up & (d > 0)) | (down & (d < 0)) | ((up | down) & (d == 0))
+        cross = (up & self.upward) | (down & self.downward)  # as each event's direction asks
         c = np.flatnonzero(cross.any(axis=0))
         if not c.size:
             return stopped
