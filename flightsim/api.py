@@ -272,6 +272,9 @@ def run(
         The case is invalid (or an ``expect:`` path names no result).
     flightsim.errors.IntegrationError
         The integration failed.
+    flightsim.errors.WorkerMismatch
+        A worker of ``scheduler`` has another flightsim, numpy or scipy than this process
+        (or, for a batch through the compiled kernel, another numba).
 
     Examples
     --------

@@ -54,3 +54,8 @@ class CaseError(FlightsimError, ValueError):
 
 class IntegrationError(FlightsimError, RuntimeError):
     """The integration failed: non-finite state or derivative, step size collapse, budget."""
+
+
+class WorkerMismatch(FlightsimError, RuntimeError):
+    """A Dask worker lacks a package the answer depends on, or has another version of it
+    (:func:`flightsim.integrate.distributed.check_workers`)."""

@@ -12,12 +12,13 @@ import os
 import signal
 import sys
 import threading
+from collections.abc import Iterator
 from pathlib import Path
 
 import click
 
 from flightsim.cli._options import merged
-from flightsim.errors import CaseError, IntegrationError
+from flightsim.errors import CaseError, IntegrationError, WorkerMismatch
 
 EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_NUMERICAL = 1, 2, 3
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM, as a shell reports them
@@ -141,10 +142,17 @@ def command_of(model: str) -> str:
     return "run"
 
 
-def cluster(scheduler: str | None, workers: int | None):
-    """The Dask cluster ``--scheduler`` or ``--workers`` asks for (nothing of Dask without them)."""
+@contextlib.contextmanager
+def cluster(scheduler: str | None, workers: int | None) -> Iterator[None]:
+    """The Dask cluster ``--scheduler`` or ``--workers`` asks for (nothing of Dask without them).
+
+    A scheduler that does not answer and workers that would not give this process's answer
+    (:func:`flightsim.integrate.distributed.check_workers`, on connecting or before the first
+    compiled batch) are bad input.
+    """
     if scheduler is None and workers is None:
-        return contextlib.nullcontext()
+        yield
+        return
     if scheduler is not None and workers is not None:
         raise click.UsageError(
             "--scheduler and --workers exclude each other: an existing cluster, or a local one."
@@ -158,9 +166,13 @@ def cluster(scheduler: str | None, workers: int | None):
         fail(str(err), EXIT_BAD_INPUT)
     except (OSError, TimeoutError) as err:
         fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
-    except distributed.WorkerMismatch as err:
+    except WorkerMismatch as err:
         fail(f"--scheduler {scheduler}: {err}", EXIT_BAD_INPUT)
-    return stack
+    with stack:
+        try:
+            yield
+        except WorkerMismatch as err:
+            fail(f"--scheduler {scheduler}: {err}", EXIT_BAD_INPUT)
 
 
 def run_case(

@@ -9,7 +9,7 @@ pieces). The answer does not change, to the last bit, with the number of workers
 chunk size: every case is integrated on its own steps, and a dispersion's draws depend on the
 seed and the draw's number alone (:meth:`flightsim.cases.Dispersion.draws`). The workers need
 the same flightsim, numpy and scipy as this process (``pip install "flightsim[distributed]"``
-on every machine).
+on every machine), and the same numba for a batch through the compiled kernel.
 
 This module is the only one that imports Dask, and it is imported only when a scheduler or a
 number of workers is asked for (``--scheduler ADDRESS``, ``--workers N``).
@@ -23,6 +23,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from flightsim.errors import WorkerMismatch
 from flightsim.integrate import batch
 from flightsim.integrate.params import take
 
@@ -46,25 +47,33 @@ def chunk_cases(n: int, threads: int) -> int:
 
 SHARED = ("flightsim", "numpy", "scipy")
 """The packages every worker must have in this process's versions: they make the answer."""
+COMPILED = ("numba",)
+"""What the compiled kernel's answer depends on as well: asked of the workers before the first
+batch that runs through it."""
 
 
-class WorkerMismatch(RuntimeError):
-    """A worker of the cluster lacks flightsim, numpy or scipy, or has another version."""
-
-
-def local_versions() -> dict[str, str]:
-    """The versions of :data:`SHARED` in this process."""
+def local_versions(names: tuple[str, ...] = SHARED) -> dict[str, str]:
+    """The versions of the packages ``names`` in this process, as :func:`check_workers` asks them."""
     from importlib import metadata
 
-    return {name: metadata.version(name) for name in SHARED}
+    ask = metadata.version if names == SHARED else imported_version
+    return {name: ask(name) for name in names}
 
 
-def check_workers(client) -> None:
+def imported_version(name: str) -> str:
+    """The ``__version__`` of package ``name``, imported: an install that does not import has none."""
+    import importlib
+
+    return importlib.import_module(name).__version__
+
+
+def check_workers(client, names: tuple[str, ...] = SHARED) -> None:
     """Refuse a cluster whose workers would not give this process's answer to the last bit.
 
-    Each worker is asked the version of each package of :data:`SHARED` (through
-    ``importlib.metadata.version`` itself, which every Python can unpickle); workers that join
-    later are not asked.
+    Each worker is asked the version of each package of ``names``: of :data:`SHARED` through
+    ``importlib.metadata.version`` itself, which every Python can unpickle (a worker without
+    flightsim can answer); of any other, by importing it (:func:`imported_version`, once the
+    workers' flightsim is known to be this one). Workers that join later are not asked.
 
     Raises
     ------
@@ -73,14 +82,16 @@ def check_workers(client) -> None:
     """
     from importlib import metadata
 
-    for name, mine in local_versions().items():
-        theirs = client.run(metadata.version, name, on_error="return")
-        for worker, version in sorted(theirs.items()):
-            if version != mine:
-                has = f"no {name}" if isinstance(version, BaseException) else f"{name} {version}"
+    mine = local_versions() if names == SHARED else local_versions(names)
+    ask = metadata.version if names == SHARED else imported_version
+    for name, version in mine.items():
+        theirs = client.run(ask, name, on_error="return")
+        for worker, their_version in sorted(theirs.items()):
+            if their_version != version:
+                has = f"no {name}" if isinstance(their_version, BaseException) else f"{name} {their_version}"
                 raise WorkerMismatch(
-                    f"the Dask worker {worker} has {has}, this process {name} {mine}; every worker needs "
-                    f"this process's {', '.join(SHARED)} to give its answer."
+                    f"the Dask worker {worker} has {has}, this process {name} {version}; every worker needs "
+                    f"this process's {', '.join(names)} to give its answer."
                 )
 
 
@@ -89,10 +100,14 @@ class DaskChunks:
 
     def __init__(self, client):
         self.client = client
+        self.kernel_checked = False
 
     def __call__(self, job, y0, params, ends, stops, progress=None) -> list:
         from dask.distributed import as_completed
 
+        if job.kernel is not None and not self.kernel_checked:
+            check_workers(self.client, COMPILED)  # a worker without numba would fail every chunk
+            self.kernel_checked = True
         n = y0.shape[1]
         size = chunk_cases(n, sum(self.client.nthreads().values()))
         chunks = [np.arange(a, min(a + size, n)) for a in range(0, n, size)]

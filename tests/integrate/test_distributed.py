@@ -114,6 +114,34 @@ def test_a_worker_with_another_flightsim_is_refused_by_name(scheduler, monkeypat
     assert not out.exists()
 
 
+def test_a_compiled_batch_is_refused_where_a_worker_has_another_numba(scheduler, monkeypatch, cli, tmp_path):
+    # The compiled kernel's answer depends on numba too: before the first compiled batch the
+    # workers are asked theirs (this process pretends to another; the workers share its numba).
+    pytest.importorskip("numba")
+    from flightsim.integrate import distributed
+
+    theirs = distributed.imported_version("numba")
+    real = distributed.local_versions
+    pretend = lambda names=distributed.SHARED: {"numba": "0.0.1"} if "numba" in names else real(names)  # noqa: E731
+    monkeypatch.setattr(distributed, "local_versions", pretend)
+    compiled = {**SHORT_DISPERSION, "simulation": {"kernel": "compiled"}}
+    with pytest.raises(distributed.WorkerMismatch) as refused:
+        flightsim.run(compiled, scheduler=scheduler)
+    assert f"has numba {theirs}, this process numba 0.0.1; every worker needs this process's numba" in str(
+        refused.value
+    )
+    flightsim.run(SHORT_DISPERSION, scheduler=scheduler)  # the numpy batch does not ask
+    out = tmp_path / "o"
+    result = cli(
+        "glider", "--sweep-cl", "0.3:1.8:0.0005", "--set", "simulation.kernel=compiled", "--out", out,
+        "--scheduler", scheduler,
+    )  # fmt: skip
+    assert result.exit_code == 2
+    assert result.output.startswith(f"Error: --scheduler {scheduler}: the Dask worker tcp://127.0.0.1:")
+    assert "Traceback" not in result.output
+    assert not out.exists()
+
+
 def test_nothing_of_dask_is_imported_without_a_cluster():
     code = (
         "import sys, flightsim\n"
