@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from flightsim.cases import Case, load_case
+from flightsim.cases import Case, Overrides, load_case
 from flightsim.errors import CaseError, IntegrationError
 from flightsim.integrate import pool
 from flightsim.output import atomic_write, json_text, signals_held
@@ -115,24 +115,28 @@ def _why_skipped(path: Path) -> str | None:
     return "not a *.yaml or *.yml file"
 
 
-def validate(path: Path) -> Case:
-    """The case in ``path``, validated, its ``expect:`` paths included, without running anything."""
+def validate(path: Path, overrides: Overrides | None = None) -> Case:
+    """The case in ``path`` with ``overrides`` (dotted keys, as ``--set`` gives them), validated,
+    its ``expect:`` paths included, without running anything."""
     from flightsim.cases.expect import check_paths
     from flightsim.studies.paths import result_paths
 
-    case = load_case(path)
+    case = load_case(path, overrides)
     check_paths(case.expect, result_paths(case))
     return case
 
 
-def load_all(files: Sequence[Path]) -> list[Loaded]:
-    """Validate every file (:func:`validate`); refuse two cases that would share an output folder."""
+def load_all(files: Sequence[Path], overrides: Overrides | None = None) -> list[Loaded]:
+    """Validate every file with ``overrides`` (:func:`validate`); refuse two cases that would share
+    an output folder."""
     loaded = []
     for path in files:
         try:
-            loaded.append(Loaded(path, validate(path)))
+            loaded.append(Loaded(path, validate(path, overrides)))
         except CaseError as err:
-            loaded.append(Loaded(path, error=str(err.located(file=str(path)))))
+            err = err.located(file=str(path))
+            # An option (--set) is named in place of the file: with many files, name both.
+            loaded.append(Loaded(path, error=str(err) if err.option is None else f"{path}, {err}"))
     seen: dict[str, Path] = {}
     for item in loaded:
         if item.case is None:

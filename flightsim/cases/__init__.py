@@ -192,10 +192,14 @@ def case_from_mapping(data: object, source: str | None, overrides: Overrides | N
 
 
 def _culprit(key: str, overrides: Mapping[str, Override]) -> str | None:
-    """The option that set the offending ``key`` (or, for a cross-field check such as
-    `simulation.output_step` against `simulation.t_final`, a sibling of it), else None."""
+    """The option that set the offending ``key``, or a key inside it (``--set dispersion.n`` made
+    a ``dispersion`` that disperses nothing), or, for a cross-field check such as
+    `simulation.output_step` against `simulation.t_final`, a sibling of it; else None."""
     for given, (_, option) in overrides.items():
         if key == given or key.startswith(given + "."):
+            return option
+    for given, (_, option) in overrides.items():
+        if key and given.startswith(key + "."):
             return option
     section = key.rpartition(".")[0]
     for given, (_, option) in overrides.items():

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from flightsim.cli._options import cluster_options, figure_options, plots_option
+from flightsim.cli._options import cluster_options, figure_options, merged, plots_option, set_option
 from flightsim.cli._run import EXIT_BAD_INPUT, cluster, fail, reports_errors, say
 
 
@@ -48,16 +48,29 @@ from flightsim.cli._run import EXIT_BAD_INPUT, cluster, fail, reports_errors, sa
 )
 @click.option("-q", "--quiet", count=True, help="Print only the cases that did not pass, and the tally.")
 @click.option("-v", "--verbose", count=True, help="Also print every check of every case.")
+@set_option("dispersion.n=1000000")
 @plots_option
 @figure_options
 @cluster_options
 @reports_errors
 def command(
-    cases, out, jobs, pattern, fail_fast, junit, quiet, verbose, no_plots, rendering, scheduler, workers
+    cases,
+    out,
+    jobs,
+    pattern,
+    fail_fast,
+    junit,
+    quiet,
+    verbose,
+    settings,
+    no_plots,
+    rendering,
+    scheduler,
+    workers,
 ):
     """Run case files (a folder: every *.yaml and *.yml in it), one line per case; exit 1 if a check fails.
 
-    Every file is validated first: if one is bad, nothing runs (exit 2).
+    Every file is validated first, with the --set keys: if one is bad, nothing runs (exit 2).
     """
     from flightsim import progress, suite
 
@@ -66,7 +79,7 @@ def command(
     files, skipped_files = suite.case_files(cases)
     for path, why in skipped_files:
         click.echo(f"skipped {path}: {why}", err=True)
-    loaded = suite.load_all(files)
+    loaded = suite.load_all(files, merged(settings))
     verbosity = verbose - quiet
     # A run stopped before its end (Ctrl-C, SIGTERM) leaves DIR as it was.
     written = [out / item.name for item in loaded if item.case is not None]

@@ -241,3 +241,43 @@ def test_a_stopped_run_leaves_its_folder_as_it_was(tmp_path, signum, code, jobs)
     assert run.returncode == code, stderr.decode()[-500:]
     assert "Traceback" not in stderr.decode()
     assert _tree(out) == before  # the replaced case folder back, no new folder, no backup left
+
+
+def test_set_overrides_a_key_of_every_case_run(cli, tmp_path):
+    # The API's example: at CL = 0.6 the glider touches down at 22,973.4 ft (0.9 by default).
+    for name in ("a", "b"):
+        write_case(tmp_path, name, "  x_touchdown_ft: {value: 22973.4, tol: 0.1}\n")
+    assert cli("run", tmp_path, "--no-plots").exit_code == 1
+    result = cli("run", tmp_path, "--no-plots", "--set", "parameters.cl=0.6")
+    assert result.exit_code == 0, result.output
+    for name in ("a", "b"):
+        summary = json.loads((tmp_path / "out" / name / "summary.json").read_text())
+        assert summary["results"]["x_touchdown_ft"] == pytest.approx(22973.4, abs=0.05)
+
+
+def test_set_on_a_dispersion_changes_its_size(cli, tmp_path):
+    # The command, with fewer draws: the file's own `expect: n_cases: 2000` then fails.
+    config = CONFIGS / "glider_monte_carlo.yaml"
+    result = cli("run", config, "--no-plots", "--set", "dispersion.n=2500")
+    assert result.exit_code == 1
+    assert result.stdout.startswith("FAIL glider_monte_carlo: 2,500 draws:")
+    assert "`n_cases` expected 2000, got 2500" in result.stdout
+    summary = json.loads((tmp_path / "out" / "glider_monte_carlo" / "summary.json").read_text())
+    assert summary["results"]["n_cases"] == 2500
+
+
+def test_a_set_key_a_case_does_not_take_names_the_file_and_the_option(cli, tmp_path):
+    cases = tmp_path / "cases"
+    cases.mkdir()
+    write_case(cases, "good", "  reaches_land: true\n")
+    result = cli("run", cases, "--no-plots", "--set", "parameters.clx=1")
+    assert result.exit_code == 2
+    path = cases / "good.yaml"
+    assert result.stderr == (
+        f"Error: {path}, option --set parameters.clx: `parameters.clx` is not a known key; "
+        "did you mean `parameters.cl`?\n"
+    )
+    assert files_under(tmp_path / "out") == ["index.json", "report.html"]  # nothing ran
+    result = cli("run", cases, "--no-plots", "--set", "dispersion.n=10")  # a case without a dispersion
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"Error: {path}, option --set dispersion.n: `dispersion` disperses")
