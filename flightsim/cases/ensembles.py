@@ -180,7 +180,8 @@ class Dispersion:
         if not axes:
             raise Invalid(
                 path,
-                "disperses nothing; add a key such as `parameters.cl: {dist: normal, mean: 0.9, std: 0.02}`",
+                "disperses nothing; add a key with its distribution, such as "
+                "`parameters.<field>: {dist: normal, mean: 0.9, std: 0.02}`",
             )
         return cls(n, seed, axes, results)
 
