@@ -6,25 +6,27 @@ from pathlib import Path
 
 import click
 
+from flightsim.cli._options import merged, set_option
 from flightsim.cli._run import EXIT_BAD_INPUT, reports_errors
 
 
 @click.command("check")
 @click.argument("cases", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("-q", "--quiet", is_flag=True, help="Print only the files that are not valid.")
+@set_option("dispersion.n=1000000")
 @reports_errors
-def command(cases, quiet):
+def command(cases, quiet, settings):
     """Validate case files (a folder: every *.yaml and *.yml in it) as `run` does, running nothing.
 
-    Every key and every `expect:` path is checked against what the case's study will give;
-    exit 2 if a file is not valid, with every error.
+    Every key and every `expect:` path is checked against what the case's study will give,
+    with the --set keys; exit 2 if a file is not valid, with every error.
     """
     from flightsim import suite
 
     files, skipped_files = suite.case_files(cases)
     for path, why in skipped_files:
         click.echo(f"skipped {path}: {why}", err=True)
-    loaded = suite.load_all(files)
+    loaded = suite.load_all(files, merged(settings))
     bad = [item for item in loaded if item.error]
     for item in loaded:
         if item.error:

@@ -56,3 +56,14 @@ def test_paths_of_sweeps_and_dispersions_are_known_too(cli, tmp_path, no_simulat
     assert result.exit_code == 2
     assert "s.yaml: `expect.min.valu` names no result; did you mean `min.value`?" in result.stderr
     assert result.stdout.splitlines()[0].startswith("ok d:")
+
+
+def test_check_validates_with_the_keys_run_would_set(cli, tmp_path, no_simulation):
+    config = CONFIGS / "glider_monte_carlo.yaml"
+    assert cli("check", config, "--set", "dispersion.n=1000000").exit_code == 0
+    result = cli("check", config, "--set", "dispersion.n=0")
+    assert result.exit_code == 2
+    assert result.stderr == (
+        f"Error: {config}, option --set dispersion.n: "
+        "`dispersion.n` must be between 1 and 1,000,000, got 0.\n"
+    )
