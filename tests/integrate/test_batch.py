@@ -23,10 +23,10 @@ Y0 = model.GliderInitial()
 SETTINGS = Settings(3600.0, 0.1)
 
 
-def glider_batch(cl, y0=None, **kwargs):
+def glider_batch(cl, y0=None, rhs=model.rhs, **kwargs):
     cl = np.asarray(cl, dtype=float)
     y0 = np.repeat(Y0.vector()[:, None], cl.size, axis=1) if y0 is None else y0
-    return simulate_batch(model.rhs, y0, per_case(P, cl=cl), SETTINGS, names=NAMES, events=EVENTS, **kwargs)
+    return simulate_batch(rhs, y0, per_case(P, cl=cl), SETTINGS, names=NAMES, events=EVENTS, **kwargs)
 
 
 def single(cl, y0=None, settings=SETTINGS):
@@ -292,16 +292,7 @@ def test_a_case_stopped_by_its_event_keeps_its_end_when_the_last_case_overflows(
     def blows_up_for_high_cl(t, y, p):  # the second case climbs as e^(t/2): beyond 1e150 at t = 675 s
         return np.where(p.cl > 1.0, 0.5 * y, model.rhs(t, y, p))
 
-    cl = np.array([0.5, 1.5])
-    batch = simulate_batch(
-        blows_up_for_high_cl,
-        np.repeat(Y0.vector()[:, None], 2, axis=1),
-        per_case(P, cl=cl),
-        SETTINGS,
-        names=NAMES,
-        events=EVENTS,
-        workers=1,
-    )
+    batch = glider_batch([0.5, 1.5], rhs=blows_up_for_high_cl, workers=1)
     assert list(batch.status) == [1, -1]
     overflow = r"the integration failed at t = 6\d\d\.?\d* s: .* grew beyond 1e\+150 \(overflow\)\."
     assert re.fullmatch(overflow, batch.messages[1])
