@@ -5,7 +5,8 @@ For 100, 1,000 and 10,000 glider cases (a CL sweep) the batch path of the runner
 Python right-hand side: the usual hand-written baseline) integrate the same flights; every
 touchdown range must agree within 0.01 ft, and a sample must agree with a DOP853 reference at
 1e-11 within 0.01 ft. Then the whole ``flightsim glider --sweep-cl`` process for 10,000 CLs is
-timed against the loop.
+timed against the loop (the median of 3 runs after a warm-up, as ``bench_kernel`` times it: one
+cold run varied by up to 0.9 s on the shared 2-core machine).
 
 For 1,000 B727 cases (a dispersion of case (b): alpha0 and beta0 drawn, 1500 s each) the batch
 path and a loop of ``solve_ivp`` calls with a plain-Python right-hand side are timed the same
@@ -25,7 +26,6 @@ from __future__ import annotations
 import argparse
 import math
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -33,7 +33,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from benchmarks._timing import Verdicts
+from benchmarks._timing import Verdicts, time_command
 from flightsim.integrate import Settings
 from flightsim.models.glider import equations as model
 from flightsim.models.glider import study as glide
@@ -200,11 +200,12 @@ def main() -> None:
     step = (CL_RANGE[1] - CL_RANGE[0]) / 9_999
     with tempfile.TemporaryDirectory() as work:
         command = [flightsim, "glider", "--sweep-cl", f"{CL_RANGE[0]}:{CL_RANGE[1]}:{step!r}"]
-        started = time.perf_counter()
-        subprocess.run(command, cwd=work, check=True, capture_output=True)
-        process_s = time.perf_counter() - started
+        process_s = time_command(command, 3, cwd=work)
     loop_10k = loop_per_case * 10_000
-    print(f"  flightsim glider --sweep-cl, 10,000 CLs, whole process (plots included): {process_s:.2f} s")
+    print(
+        f"  flightsim glider --sweep-cl, 10,000 CLs, whole process (plots included): {process_s:.2f} s "
+        "(median of 3)"
+    )
     verdicts.at_least("loop of 10,000 / whole flightsim --sweep-cl process", loop_10k / process_s, 100.0)
     verdicts.finish()
 
