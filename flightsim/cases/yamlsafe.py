@@ -55,6 +55,11 @@ class _Loader(yaml.SafeLoader):
 _Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
 
 
+def _bad(source: str | Path, message: str) -> CaseError:
+    """The CaseError of ``source`` (a file, or an option's value): ``source: message``."""
+    return CaseError(message, file=str(source))
+
+
 def read_yaml(path: str | Path) -> object:
     """Return the document in ``path`` as plain Python data (dict, list, str, float, ...).
 
@@ -68,15 +73,15 @@ def read_yaml(path: str | Path) -> object:
         with path.open("rb") as handle:
             raw = handle.read(MAX_BYTES + 1)
     except IsADirectoryError:
-        raise CaseError(f"{path}: is a folder, expected a YAML case file.") from None
+        raise _bad(path, "is a folder, expected a YAML case file.") from None
     except OSError as err:
-        raise CaseError(f"{path}: cannot be read ({err.strerror or err}).") from err
+        raise _bad(path, f"cannot be read ({err.strerror or err}).") from err
     if len(raw) > MAX_BYTES:
-        raise CaseError(f"{path}: is over {MAX_BYTES:,} bytes; a case file may be {MAX_BYTES:,} at most.")
+        raise _bad(path, f"is over {MAX_BYTES:,} bytes; a case file may be {MAX_BYTES:,} at most.")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
-        raise CaseError(f"{path}: is not UTF-8 text (byte {err.start}).") from err
+        raise _bad(path, f"is not UTF-8 text (byte {err.start}).") from err
     return parse_yaml(text, source=str(path))
 
 
@@ -85,32 +90,32 @@ def parse_yaml(text: str, source: str = "<string>") -> object:
     bad = _CONTROL.search(text)
     if bad:
         line = text.count("\n", 0, bad.start()) + 1
-        raise CaseError(
-            f"{source}: holds the control character {bad.group()!r} (line {line}); a case file is plain text."
+        raise _bad(
+            source, f"holds the control character {bad.group()!r} (line {line}); a case file is plain text."
         )
     loader = _Loader(text)
     try:
         node = loader.get_single_node()
         if node is None:
-            raise CaseError(f"{source}: is empty, expected a mapping of case keys.")
+            raise _bad(source, "is empty, expected a mapping of case keys.")
         _check_nodes(node, source)
         return loader.construct_document(node)
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         problem = err.problem or err.context or "unreadable"
-        raise CaseError(f"{source}: is not valid YAML: {problem}{where}.") from None
+        raise _bad(source, f"is not valid YAML: {problem}{where}.") from None
     except yaml.YAMLError as err:
-        raise CaseError(f"{source}: is not valid YAML: {err}.") from None
+        raise _bad(source, f"is not valid YAML: {err}.") from None
     except RecursionError:
-        raise CaseError(f"{source}: is nested too deeply to be a case file.") from None
+        raise _bad(source, "is nested too deeply to be a case file.") from None
     except CaseError:
         raise
     except (ValueError, OverflowError) as err:
         # A scalar the resolver accepts but Python cannot convert: an integer of over 4,300
         # digits, a timestamp such as 2024-13-40.
         reason = "an integer of over 4,300 digits" if "digits" in str(err) else str(err)[:60]
-        raise CaseError(f"{source}: holds a value that cannot be read ({reason}).") from None
+        raise _bad(source, f"holds a value that cannot be read ({reason}).") from None
     finally:
         loader.dispose()
 
@@ -128,12 +133,13 @@ def _check_nodes(root: yaml.Node, source: str) -> None:
         if key in sizes:
             return sizes[key]
         if key in open_nodes:
-            raise CaseError(f"{source}: `{path}` refers to itself through an alias (line {line(node)}).")
+            raise _bad(source, f"`{path}` refers to itself through an alias (line {line(node)}).")
         if node.tag not in _STANDARD_TAGS:
-            raise CaseError(
-                f"{source}: `{path or '<top level>'}` carries the YAML tag "
+            raise _bad(
+                source,
+                f"`{path or '<top level>'}` carries the YAML tag "
                 f"{node.tag.replace('tag:yaml.org,2002:', '!!')} "
-                f"(line {line(node)}); tags are not allowed in case files."
+                f"(line {line(node)}); tags are not allowed in case files.",
             )
         open_nodes.add(key)
         size = 1
@@ -144,8 +150,8 @@ def _check_nodes(root: yaml.Node, source: str) -> None:
                 child = f"{path}.{name}" if path else str(name)
                 if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
                     if name in seen:
-                        raise CaseError(
-                            f"{source}: duplicate key `{child}` (lines {seen[name]} and {line(key_node)})."
+                        raise _bad(
+                            source, f"duplicate key `{child}` (lines {seen[name]} and {line(key_node)})."
                         )
                     seen[name] = line(key_node)
                 size += expanded_size(key_node, child) + expanded_size(value_node, child)
@@ -154,9 +160,10 @@ def _check_nodes(root: yaml.Node, source: str) -> None:
                 size += expanded_size(item, f"{path}.{index}" if path else str(index))
         open_nodes.discard(key)
         if size > MAX_NODES:
-            raise CaseError(
-                f"{source}: `{path or '<top level>'}` expands to more than {MAX_NODES:,} nodes "
-                "through aliases; a case file is far smaller."
+            raise _bad(
+                source,
+                f"`{path or '<top level>'}` expands to more than {MAX_NODES:,} nodes "
+                "through aliases; a case file is far smaller.",
             )
         sizes[key] = size
         return size

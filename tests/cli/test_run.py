@@ -281,3 +281,14 @@ def test_a_set_key_a_case_does_not_take_names_the_file_and_the_option(cli, tmp_p
     result = cli("run", cases, "--no-plots", "--set", "dispersion.n=10")  # a case without a dispersion
     assert result.exit_code == 2
     assert result.stderr.startswith(f"Error: {path}, option --set dispersion.n: `dispersion` disperses")
+
+
+def test_a_file_that_is_not_yaml_is_named_once(cli, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("model: glider\nparameters: {cl: [\n")
+    result = cli("run", bad, "--no-plots")
+    assert result.exit_code == 2
+    assert result.stderr == (
+        f"Error: {bad}: is not valid YAML: expected the node content, but found '<stream end>' "
+        "(line 3, column 1).\n"
+    )
