@@ -161,18 +161,16 @@ def cluster(scheduler: str | None, workers: int | None) -> Iterator[None]:
 
     stack = contextlib.ExitStack()
     try:
-        stack.enter_context(distributed.cluster(scheduler, workers))
-    except ImportError as err:  # Dask is an optional extra
-        fail(str(err), EXIT_BAD_INPUT)
-    except (OSError, TimeoutError) as err:
-        fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
-    except WorkerMismatch as err:
-        fail(f"--scheduler {scheduler}: {err}", EXIT_BAD_INPUT)
-    with stack:
         try:
+            stack.enter_context(distributed.cluster(scheduler, workers))
+        except ImportError as err:  # Dask is an optional extra
+            fail(str(err), EXIT_BAD_INPUT)
+        except (OSError, TimeoutError) as err:
+            fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
+        with stack:
             yield
-        except WorkerMismatch as err:
-            fail(f"--scheduler {scheduler}: {err}", EXIT_BAD_INPUT)
+    except WorkerMismatch as err:  # on connecting, or before the first compiled batch
+        fail(f"--scheduler {scheduler}: {err}", EXIT_BAD_INPUT)
 
 
 def run_case(

@@ -54,10 +54,16 @@ batch that runs through it."""
 
 def local_versions(names: tuple[str, ...] = SHARED) -> dict[str, str]:
     """The versions of the packages ``names`` in this process, as :func:`check_workers` asks them."""
+    return {name: _asker(name)(name) for name in names}
+
+
+def _asker(name: str):
+    """How package ``name``'s version is asked: from its metadata for :data:`SHARED` (a function
+    every Python can unpickle, so a worker without flightsim can answer), else by importing it
+    (:func:`imported_version`, once the workers' flightsim is known to be this one)."""
     from importlib import metadata
 
-    ask = metadata.version if names == SHARED else imported_version
-    return {name: ask(name) for name in names}
+    return metadata.version if name in SHARED else imported_version
 
 
 def imported_version(name: str) -> str:
@@ -70,22 +76,16 @@ def imported_version(name: str) -> str:
 def check_workers(client, names: tuple[str, ...] = SHARED) -> None:
     """Refuse a cluster whose workers would not give this process's answer to the last bit.
 
-    Each worker is asked the version of each package of ``names``: of :data:`SHARED` through
-    ``importlib.metadata.version`` itself, which every Python can unpickle (a worker without
-    flightsim can answer); of any other, by importing it (:func:`imported_version`, once the
-    workers' flightsim is known to be this one). Workers that join later are not asked.
+    Each worker is asked the version of each package of ``names`` (:func:`_asker` says how);
+    workers that join later are not asked.
 
     Raises
     ------
     WorkerMismatch
         Naming the first worker and package that differ.
     """
-    from importlib import metadata
-
-    mine = local_versions() if names == SHARED else local_versions(names)
-    ask = metadata.version if names == SHARED else imported_version
-    for name, version in mine.items():
-        theirs = client.run(ask, name, on_error="return")
+    for name, version in local_versions(names).items():
+        theirs = client.run(_asker(name), name, on_error="return")
         for worker, their_version in sorted(theirs.items()):
             if their_version != version:
                 has = f"no {name}" if isinstance(their_version, BaseException) else f"{name} {their_version}"

@@ -101,7 +101,7 @@ def test_a_worker_with_another_flightsim_is_refused_by_name(scheduler, monkeypat
     from flightsim.integrate import distributed
 
     theirs = metadata.version("flightsim")
-    monkeypatch.setattr(distributed, "local_versions", lambda: {"flightsim": "0.0.1"})
+    monkeypatch.setattr(distributed, "local_versions", lambda names=(): {"flightsim": "0.0.1"})
     with pytest.raises(distributed.WorkerMismatch) as refused:
         flightsim.run(SHORT_DISPERSION, scheduler=scheduler)
     assert "the Dask worker tcp://127.0.0.1:" in str(refused.value)
