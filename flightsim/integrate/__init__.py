@@ -3,13 +3,14 @@
 * :func:`simulate` — one case through ``solve_ivp`` (:mod:`~flightsim.integrate.single`);
 * :func:`simulate_batch` — many cases at once (:mod:`~flightsim.integrate.batch`), through the
   batch RK45 (:mod:`~flightsim.integrate.rk45`) and, for large batches, worker processes
-  (:mod:`~flightsim.integrate.pool`);
+  (:mod:`~flightsim.integrate.pool`); :func:`simulate_batches` hands a batch too large to
+  hold back a window of cases at a time;
 * the guard that stops a case whose pace cannot reach its end (:mod:`~flightsim.integrate.pace`);
 * the types they take and return (:mod:`~flightsim.integrate.results`), and per-case
   parameters (:mod:`~flightsim.integrate.params`).
 """
 
-from flightsim.integrate.batch import simulate_batch
+from flightsim.integrate.batch import simulate_batch, simulate_batches
 from flightsim.integrate.params import per_case, take
 from flightsim.integrate.results import (
     MAX_EVALUATIONS,
@@ -19,6 +20,7 @@ from flightsim.integrate.results import (
     Settings,
     SolverStats,
     Trajectory,
+    combined_stats,
 )
 from flightsim.integrate.single import simulate
 
@@ -30,8 +32,10 @@ __all__ = [
     "Settings",
     "SolverStats",
     "Trajectory",
+    "combined_stats",
     "per_case",
     "simulate",
     "simulate_batch",
+    "simulate_batches",
     "take",
 ]

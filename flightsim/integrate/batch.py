@@ -10,11 +10,12 @@ work nor the end time. Any other method runs the cases one by one through
 
 from __future__ import annotations
 
+import contextlib
 import contextvars
 import dataclasses
 import functools
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
@@ -46,6 +47,11 @@ cases as 4,096 + 904) pays that interpreter cost for few cases: 451 us a case ag
 for the 5,000 at once. Re-measured once the events' roots were found many steps' at once
 (``rk45.Batch.settle``): 65,536 cases cost 259 to 321 us a case in chunks of 8,192, 254 to 335
 in chunks of 16,384 and 276 to 297 in chunks of 4,096, within the machine's noise of each other."""
+WINDOW_CASES = 131_072
+"""Cases :func:`simulate_batches` hands back at a time: what the caller holds of a large batch's
+results at once (about 20 MB for a model of four states), a few times the workers' chunks so
+that they stay busy, and one row group of a per-case Parquet table
+(:data:`flightsim.output.PARQUET_GROUP_ROWS`)."""
 
 
 def simulate_batch(
@@ -99,12 +105,73 @@ def simulate_batch(
         The end of every case, its events and solver statistics; a case that fails is marked
         failed (status -1) and the others go on.
     """
+    (part,) = (
+        part
+        for _, part in simulate_batches(
+            rhs,
+            y0,
+            params,
+            settings,
+            names=names,
+            events=events,
+            t0=t0,
+            t_final=t_final,
+            breakpoints=breakpoints,
+            workers=workers,
+            progress=progress,
+            kernel=kernel,
+            window=None,
+        )
+    )
+    return part
+
+
+def simulate_batches(
+    rhs: Rhs,
+    y0: np.ndarray,
+    params: object,
+    settings: Settings,
+    *,
+    names: Sequence[str],
+    events: Sequence[Event] = (),
+    t0: float = 0.0,
+    t_final: float | np.ndarray | None = None,
+    breakpoints: Sequence[float] | np.ndarray = (),
+    workers: int | None = None,
+    progress: Progress | None = None,
+    kernel: str | None = None,
+    window: int | None = WINDOW_CASES,
+) -> Iterator[tuple[int, BatchTrajectory]]:
+    """:func:`simulate_batch`, handed back ``window`` consecutive cases at a time, in order.
+
+    For a batch too large to hold whole: the caller takes each window's results and lets them
+    go, so memory holds the inputs and a few windows, whatever the batch's size. The workers
+    (local processes or a Dask cluster's) are given every window's chunks at once and never
+    wait between windows; the answer is :func:`simulate_batch`'s to the last bit.
+
+    Parameters
+    ----------
+    window : int or None
+        Cases per window (the last may have fewer); None: the whole batch as one window.
+    Other parameters
+        As for :func:`simulate_batch`.
+
+    Yields
+    ------
+    start : int
+        The index of the window's first case in the batch.
+    part : BatchTrajectory
+        Cases ``start`` to ``start + part.n_cases - 1``; its event hits number cases from 0
+        within the window, and its ``wall_time_s`` runs from the call to the window's end.
+    """
     y0 = np.asarray(y0, dtype=float)
     n_states, n = y0.shape
     if n_states != len(names):
         raise ValueError(f"`y0` has {n_states} rows, expected {len(names)}")
     ends = np.broadcast_to(np.asarray(settings.t_final if t_final is None else t_final, dtype=float), (n,))
     stops = _stops(breakpoints, t0, ends)
+    size = max(n, 1) if window is None else window
+    windows = [(a, min(a + size, n)) for a in range(0, max(n, 1), size)]
     started = time.perf_counter()
     job = Chunk(rhs, settings, tuple(names), tuple(events), t0, kernel)
     remote = EXECUTOR.get() if workers is None and n >= pool.PARALLEL_MIN_CASES else None
@@ -115,17 +182,28 @@ def simulate_batch(
 
             compiled.load(kernel, events)  # once here: the forked workers inherit it
         run = remote or functools.partial(pool.run_chunks, workers=workers)
-        parts = run(job, y0, params, ends, stops, progress=progress)
-        return merged(parts, names, settings, time.perf_counter() - started)
-    if kernel is not None:
-        from flightsim.integrate import compiled
+        done = run(job, y0, params, ends, stops, windows=windows, progress=progress)
+        with contextlib.closing(done):  # a caller that stops early stops the workers
+            for (start, _), parts in zip(windows, done, strict=True):
+                shifted = [(cases - start, part) for cases, part in parts]
+                yield start, merged(shifted, names, settings, time.perf_counter() - started)
+        return
+    for start, stop in windows:
+        whole = stop - start == n
+        cases = slice(start, stop)
+        y, p = (y0, params) if whole else (y0[:, cases], take(params, np.arange(start, stop), n))
+        told = progress
+        if progress is not None and not whole:
+            told = lambda fraction, a=start, m=stop - start: progress((a + fraction * m) / n)  # noqa: E731
+        if kernel is not None:
+            from flightsim.integrate import compiled
 
-        out = compiled.run(kernel, y0, params, settings, events, t0, stops, ends, progress)
-    elif settings.method == "RK45":
-        out = _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress)
-    else:
-        out = _one_by_one(rhs, y0, params, settings, names, events, t0, stops)
-    return _trajectory(out, names, events, settings, time.perf_counter() - started)
+            out = compiled.run(kernel, y, p, settings, events, t0, stops[cases], ends[cases], told)
+        elif settings.method == "RK45":
+            out = _rk45_chunked(rhs, y, p, settings, events, t0, stops[cases], ends[cases], told)
+        else:
+            out = _one_by_one(rhs, y, p, settings, names, events, t0, stops[cases])
+        yield start, _trajectory(out, names, events, settings, time.perf_counter() - started)
 
 
 def _trajectory(out: Outcomes, names, events, settings, wall: float) -> BatchTrajectory:

@@ -24,7 +24,7 @@ from collections.abc import Iterator
 import numpy as np
 
 from flightsim.errors import WorkerMismatch
-from flightsim.integrate import batch
+from flightsim.integrate import batch, pool
 from flightsim.integrate.params import take
 
 DASK_CHUNK_CASES = 16_384
@@ -102,31 +102,31 @@ class DaskChunks:
         self.client = client
         self.kernel_checked = False
 
-    def __call__(self, job, y0, params, ends, stops, progress=None) -> list:
-        from dask.distributed import as_completed
+    def __call__(self, job, y0, params, ends, stops, windows, progress=None) -> Iterator[list]:
+        """As :func:`pool.run_chunks`: each window cut into consecutive tasks of
+        :func:`chunk_cases` cases, a few windows in flight at a time (:func:`pool.stream_windows`);
+        a task handed back is forgotten by the cluster."""
+        from dask.distributed import wait
 
         if job.kernel is not None and not self.kernel_checked:
             check_workers(self.client, COMPILED)  # a worker without numba would fail every chunk
             self.kernel_checked = True
         n = y0.shape[1]
-        size = chunk_cases(n, sum(self.client.nthreads().values()))
-        chunks = [np.arange(a, min(a + size, n)) for a in range(0, n, size)]
-        futures = [
-            self.client.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1], pure=False)
-            for c in chunks
-        ]
-        where = {future.key: k for k, future in enumerate(futures)}
-        results, done = {}, 0
-        try:
-            for future in as_completed(futures):
-                k = where[future.key]
-                results[k] = future.result()
-                done += chunks[k].size
-                if progress is not None:
-                    progress(done / n)
-        finally:
-            self.client.cancel([f for f in futures if not f.done()])
-        return [(chunks[k], results[k]) for k in range(len(chunks))]
+        threads = sum(self.client.nthreads().values())
+        size = chunk_cases(n, threads)
+        plan = [[np.arange(a, min(a + size, b)) for a in range(start, b, size)] for start, b in windows]
+
+        def submit(c):
+            return self.client.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1], pure=False)
+
+        return pool.stream_windows(
+            plan,
+            submit,
+            lambda futures: wait(futures, return_when="FIRST_COMPLETED").done,
+            slots=threads,
+            progress=progress,
+            cancel=self.client.cancel,
+        )
 
 
 @contextlib.contextmanager

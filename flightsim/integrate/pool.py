@@ -20,7 +20,7 @@ import multiprocessing
 import os
 import pickle
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -83,32 +83,98 @@ def run_chunks(
     ends: np.ndarray,
     stops: np.ndarray,
     workers: int,
+    windows: Sequence[tuple[int, int]],
     progress=None,
     method: str | None = None,
-) -> list:
+) -> Iterator[list]:
     """``job(y0, params, ends, breakpoints)`` on every chunk in ``workers`` processes.
 
-    Returns ``[(cases, result), ...]``, one pair per chunk, ``cases`` the indices of its cases.
-    ``progress(fraction)`` is told the share of cases done as chunks finish.
+    Each window ``(start, stop)`` of consecutive cases is cut into interleaved chunks (the
+    module's docstring says why). Yields each window's ``[(cases, result), ...]``, one pair per
+    chunk, ``cases`` the indices of its cases, in window order (:func:`stream_windows`: a few
+    windows are queued at a time, so the workers never wait between windows and the queue
+    never holds the whole batch). ``progress(fraction)`` is told the share of cases done as
+    chunks finish.
     """
-    from concurrent.futures import as_completed
+    from concurrent.futures import FIRST_COMPLETED, wait
 
     n = y0.shape[1]
-    count = max(min(n, workers), min(workers * CHUNKS_PER_WORKER, n // MIN_CHUNK_CASES))
-    chunks = [np.arange(i, n, count) for i in range(count)]
+    plan = []
+    for start, stop in windows:
+        size = stop - start
+        count = max(min(size, workers), min(workers * CHUNKS_PER_WORKER, size // MIN_CHUNK_CASES))
+        plan.append([np.arange(start + i, stop, count) for i in range(count)])
     with executor(workers, method) as running:
-        futures = {
-            running.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1]): k
-            for k, c in enumerate(chunks)
-        }
-        results, done = {}, 0
-        for future in as_completed(futures):
-            k = futures[future]
-            results[k] = future.result()
-            done += chunks[k].size
-            if progress is not None:
-                progress(done / n)
-    return [(chunks[k], results[k]) for k in range(count)]
+        yield from stream_windows(
+            plan,
+            lambda c: running.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1]),
+            lambda futures: wait(futures, return_when=FIRST_COMPLETED).done,
+            slots=workers,
+            progress=progress,
+        )
+
+
+def stream_windows(
+    plan: Sequence[Sequence[np.ndarray]],
+    submit: Callable,
+    first_done: Callable,
+    slots: int,
+    progress=None,
+    cancel: Callable = lambda futures: None,
+) -> Iterator[list]:
+    """Run the chunks ``plan[w]`` (arrays of case indices) of each window ``w`` and hand back
+    each window's ``[(cases, result), ...]`` in window order, once it and every window before it
+    are done.
+
+    ``submit(cases)`` starts a chunk and returns its future; ``first_done(futures)`` waits for
+    any of them and returns those done. Only the windows that keep ``slots`` workers busy twice
+    over (two at least) are queued beyond the one handed back next: the queue holds a few
+    windows' inputs and results, not the batch's. ``cancel(futures)`` is called with the
+    chunks still running if the caller stops early.
+    """
+    pending: dict = {}
+
+    def put(w: int) -> None:
+        for k, cases in enumerate(plan[w]):
+            pending[submit(cases)] = (w, k)
+
+    def finished():
+        done, n = 0, sum(c.size for chunks in plan for c in chunks)
+        while pending:
+            for future in first_done(list(pending)):
+                w, k = pending.pop(future)
+                result = future.result()
+                done += plan[w][k].size
+                if progress is not None:
+                    progress(done / n)
+                yield w, k, (plan[w][k], result)
+
+    ahead = max(2, -(-2 * slots // max(1, min(len(chunks) for chunks in plan))))
+    try:
+        for w in range(min(ahead, len(plan))):
+            put(w)
+        for w, parts in enumerate(in_windows(finished(), [len(chunks) for chunks in plan])):
+            if w + ahead < len(plan):
+                put(w + ahead)
+            yield parts
+    finally:
+        if pending:
+            cancel(list(pending))
+
+
+def in_windows(finished: Iterable[tuple[int, int, object]], counts: Sequence[int]) -> Iterator[list]:
+    """The chunks' results, ``finished`` as ``(window, chunk, result)`` in any order, handed back
+    window by window in window order: window ``w`` (``counts[w]`` chunks) as the list of its
+    results in chunk order, once it and every window before it are complete. A window handed
+    back is no longer held."""
+    waiting: list[dict | None] = [{} for _ in counts]
+    due = 0
+    for w, k, result in finished:
+        waiting[w][k] = result
+        while due < len(counts) and len(waiting[due]) == counts[due]:
+            parts, waiting[due] = waiting[due], None
+            yield [parts[k] for k in sorted(parts)]
+            due += 1
 
 
 @contextlib.contextmanager

@@ -6,7 +6,7 @@ These types are plain data; :mod:`flightsim.integrate.single` and
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -172,3 +172,16 @@ class BatchTrajectory:
             "n_failed": int(np.sum(self.status < 0)),
             "wall_time_s": self.wall_time_s,
         }
+
+
+def combined_stats(windows: Sequence[dict]) -> dict:
+    """``summary.json``'s ``solver`` of a batch run in windows, from each window's
+    :meth:`BatchTrajectory.stats` (:func:`flightsim.integrate.simulate_batches`: every window's
+    wall time runs from the start of the batch)."""
+    total = {key: [w[key] for w in windows] for key in windows[0]}
+    return {
+        **windows[0],
+        **{key: sum(total[key]) for key in ("n_cases", "nfev", "n_failed")},
+        **{key: max(total[key]) for key in ("nfev_per_case_max", "n_steps_per_case_max", "wall_time_s")},
+        "status": min(total["status"]),
+    }

@@ -332,3 +332,58 @@ def test_blas_runs_on_one_thread_while_the_batch_steps(monkeypatch):
     simulate_batch(rhs, Y0.vector()[:, None], P, SETTINGS, names=NAMES, events=EVENTS, workers=1)
     assert seen and all(n == 1 for counts in seen for n in counts)
     assert blas_threads() == before
+
+
+def _same_batches(a, b):
+    for field in ("t_end", "final", "status", "nfev", "n_steps"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    assert a.messages == b.messages
+    for name in a.events:
+        x, y = a.events[name], b.events[name]
+        order_x, order_y = np.lexsort((x.t, x.case)), np.lexsort((y.t, y.case))
+        np.testing.assert_array_equal(x.case[order_x], y.case[order_y])
+        np.testing.assert_array_equal(x.t[order_x], y.t[order_y])
+        np.testing.assert_array_equal(x.y[:, order_x], y.y[:, order_y])
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_batch_handed_back_in_windows_is_the_whole_batch_to_the_last_bit(workers):
+    # simulate_batches hands back consecutive windows of cases, in order, each numbering its
+    # cases (and their event hits) from 0; in this process or in worker processes, put back
+    # together they are the batch run whole.
+    from flightsim.integrate import simulate_batches
+
+    rng = np.random.default_rng(11)
+    cl = rng.uniform(0.3, 1.8, 50)
+    y0 = np.repeat(Y0.vector()[:, None], cl.size, axis=1)
+    whole = glider_batch(cl, workers=1)
+    told = []
+    windows = list(
+        simulate_batches(
+            model.rhs,
+            y0,
+            per_case(P, cl=cl),
+            SETTINGS,
+            names=NAMES,
+            events=EVENTS,
+            workers=workers,
+            window=12,
+            progress=told.append,
+        )
+    )
+    assert [start for start, _ in windows] == [0, 12, 24, 36, 48]
+    assert [part.n_cases for _, part in windows] == [12, 12, 12, 12, 2]
+    for start, part in windows:
+        cases = np.arange(start, start + part.n_cases)
+        alone = glider_batch(cl[cases], workers=1)
+        _same_batches(part, alone)
+    assert told == sorted(told) and 48 / 50 <= told[-1] <= 1  # the last report: in the last window
+    walls = [part.stats()["wall_time_s"] for _, part in windows]
+    assert walls == sorted(walls)  # each window's wall time runs from the start of the batch
+    from flightsim.integrate import combined_stats
+
+    joined = combined_stats([part.stats() for _, part in windows])
+    assert {k: v for k, v in joined.items() if k != "wall_time_s"} == {
+        k: v for k, v in whole.stats().items() if k != "wall_time_s"
+    }
+

@@ -37,8 +37,14 @@ def test_every_start_method_gives_the_in_process_answer_bit_for_bit(method):
     ends = np.full(y0.shape[1], SETTINGS.t_final)
     stops = ends[:, None]
     done = []
-    parts = pool.run_chunks(job, y0, params, ends, stops, 2, progress=done.append, method=method)
-    assert sorted(np.concatenate([cases for cases, _ in parts]).tolist()) == list(range(y0.shape[1]))
+    windows = [(0, 15), (15, 40)]
+    handed = list(
+        pool.run_chunks(job, y0, params, ends, stops, 2, windows, progress=done.append, method=method)
+    )
+    assert len(handed) == len(windows)
+    for (start, stop), window in zip(windows, handed, strict=True):
+        assert sorted(np.concatenate([cases for cases, _ in window]).tolist()) == list(range(start, stop))
+    parts = [pair for window in handed for pair in window]
     for cases, part in parts:
         np.testing.assert_array_equal(part.final, alone.final[:, cases])
         np.testing.assert_array_equal(part.nfev, alone.nfev[cases])
@@ -92,3 +98,44 @@ def test_a_stopped_pool_has_closed_its_pipes_before_stop_returns(monkeypatch):
         raise KeyboardInterrupt
     assert not manager.is_alive()
     assert wakeup._closed
+
+
+def test_windows_are_handed_back_in_order_once_complete_and_not_before():
+    # Window 0 has two chunks, window 1 three, window 2 one; they finish out of order.
+    counts = [2, 3, 1]
+    finished = iter([(1, 1, "d"), (0, 1, "b"), (2, 0, "f"), (0, 0, "a"), (1, 0, "c"), (1, 2, "e")])
+    seen = []
+
+    def watched():
+        for done in finished:
+            seen.append(done[:2])
+            yield done
+
+    handed = pool.in_windows(watched(), counts)
+    assert next(handed) == ["a", "b"] and seen == [(1, 1), (0, 1), (2, 0), (0, 0)]  # as soon as complete
+    assert list(handed) == [["c", "d", "e"], ["f"]]
+
+
+def test_only_a_few_windows_are_queued_at_a_time_and_an_early_stop_cancels_the_rest():
+    from concurrent.futures import Future
+
+    plan = [[np.arange(2 * w, 2 * w + 1), np.arange(2 * w + 1, 2 * w + 2)] for w in range(6)]  # 6 windows
+    submitted, cancelled = [], []
+
+    def submit(cases):
+        submitted.append(int(cases[0]))
+        future = Future()
+        future.set_result(f"chunk {int(cases[0])}")
+        return future
+
+    def first_done(futures):
+        return futures[:1]  # one at a time, the oldest first
+
+    handed = pool.stream_windows(plan, submit, first_done, slots=2, cancel=cancelled.extend)
+    assert next(handed) == [(plan[0][0], "chunk 0"), (plan[0][1], "chunk 1")]
+    # Two windows were queued (2 slots, 2 chunks a window); window 2 as window 0 was handed back.
+    assert submitted == [0, 1, 2, 3, 4, 5]
+    next(handed)
+    assert submitted == [0, 1, 2, 3, 4, 5, 6, 7]
+    handed.close()
+    assert len(cancelled) == 4  # windows 2 and 3, still queued, are cancelled
