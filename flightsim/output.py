@@ -12,10 +12,12 @@ import io
 import json
 import math
 import os
+import shutil
 import signal
 import tempfile
 import threading
-from collections.abc import Iterator, Mapping, Sequence
+import weakref
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 
@@ -36,14 +38,16 @@ def csv_text(columns: Mapping[str, Sequence]) -> str:
     return text.getvalue()
 
 
-def write_csv_to(handle, columns: Mapping[str, Sequence]) -> None:
-    """Write :func:`csv_text` of ``columns`` to the text ``handle``, :data:`CSV_CHUNK_ROWS` rows at a time."""
+def write_csv_to(handle, columns: Mapping[str, Sequence], header: bool = True) -> None:
+    """Write :func:`csv_text` of ``columns`` to the text ``handle``, :data:`CSV_CHUNK_ROWS` rows at
+    a time; without its header row if ``header`` is false (more rows of a table begun)."""
     names = list(columns)
     lengths = {name: len(columns[name]) for name in names}
     if len(set(lengths.values())) > 1:
         raise ValueError(f"columns differ in length: {lengths}")
     rows = next(iter(lengths.values()), 0)
-    handle.write(",".join(names) + "\n")
+    if header:
+        handle.write(",".join(names) + "\n")
     for start in range(0, rows, CSV_CHUNK_ROWS):
         cells = [_cells(columns[name][start : start + CSV_CHUNK_ROWS]) for name in names]
         handle.write("\n".join(map(",".join, zip(*cells, strict=True))) + "\n")
@@ -81,6 +85,81 @@ def table_name(name: str, rows: int) -> str:
     if name.endswith(".csv") and rows >= PARQUET_MIN_ROWS and _pyarrow() is not None:
         return name[: -len(".csv")] + ".parquet"
     return name
+
+
+class TableRows:
+    """A table of ``rows`` rows given a block of rows at a time (:meth:`append`, columns of
+    equal length), for a per-case table too long to hold.
+
+    A table of fewer than :data:`PARQUET_MIN_ROWS` rows is held and :meth:`done` returns its
+    columns; a longer one goes to a :class:`SpooledTable` as its rows come.
+    """
+
+    def __init__(self, rows: int):
+        self.spool = SpooledTable() if rows >= PARQUET_MIN_ROWS else None
+        self.blocks: list[Mapping[str, Sequence]] = []
+
+    def append(self, columns: Mapping[str, Sequence]) -> None:
+        if self.spool is not None:
+            self.spool.append(columns)
+        else:
+            self.blocks.append(columns)
+
+    def done(self) -> Mapping[str, Sequence]:
+        """The table: its columns, or the :class:`SpooledTable` holding them."""
+        if self.spool is not None:
+            return self.spool
+        names = list(self.blocks[0]) if self.blocks else []
+        return {name: np.concatenate([np.asarray(b[name]) for b in self.blocks]) for name in names}
+
+
+class SpooledTable(Mapping):
+    """A table kept in a temporary folder, one file of raw values per column, appended a block of
+    rows at a time; deleted with this object.
+
+    The writer reads it back a block at a time (:meth:`blocks`, :meth:`Outputs.write_table`), so
+    writing it never holds it whole either; as a mapping, each column reads back whole (column
+    name to ndarray, every value as it was given).
+    """
+
+    def __init__(self):
+        self.folder = Path(tempfile.mkdtemp(prefix="flightsim-table-"))
+        self._finalizer = weakref.finalize(self, shutil.rmtree, self.folder, ignore_errors=True)
+        self.dtypes: dict[str, np.dtype] = {}
+        self.rows = 0
+
+    def append(self, columns: Mapping[str, Sequence]) -> None:
+        arrays = {key: np.asarray(values) for key, values in columns.items()}
+        if not self.dtypes:
+            self.dtypes = {key: a.dtype for key, a in arrays.items()}
+        elif list(arrays) != list(self.dtypes):
+            raise ValueError(f"columns {list(arrays)} given to a table of {list(self.dtypes)}")
+        for k, (key, a) in enumerate(arrays.items()):
+            with (self.folder / str(k)).open("ab") as handle:
+                handle.write(np.ascontiguousarray(a, dtype=self.dtypes[key]).tobytes())
+        self.rows += len(next(iter(arrays.values()), ()))
+
+    def blocks(self, rows: int = PARQUET_GROUP_ROWS) -> Iterator[dict[str, np.ndarray]]:
+        """The table ``rows`` rows at a time."""
+        for start in range(0, self.rows, rows):
+            count = min(rows, self.rows - start)
+            yield {key: self._read(key, start, count) for key in self.dtypes}
+
+    def _read(self, key: str, start: int = 0, count: int = -1) -> np.ndarray:
+        dtype = self.dtypes[key]
+        path = self.folder / str(list(self.dtypes).index(key))
+        return np.fromfile(path, dtype=dtype, count=count, offset=start * dtype.itemsize)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        if key not in self.dtypes:
+            raise KeyError(key)
+        return self._read(key)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.dtypes)
+
+    def __len__(self) -> int:
+        return len(self.dtypes)
 
 
 def _cell(value: object) -> str:
@@ -187,30 +266,49 @@ class Outputs:
 
     def write_csv(self, name: str, columns: Mapping[str, Sequence]) -> None:
         """Stream ``columns`` as CSV (:func:`csv_text`'s format) into the staged file."""
-        with self._stage(name).open("w", encoding="utf-8", newline="") as handle:
-            write_csv_to(handle, columns)
+        self._write_csv_blocks(name, [columns])
 
     def write_table(self, name: str, columns: Mapping[str, Sequence]) -> str:
-        """Write ``columns`` as CSV, or as Parquet if long (:func:`table_name`); returns the file's name."""
-        rows = len(next(iter(columns.values()), ()))
+        """Write ``columns`` as CSV, or as Parquet if long (:func:`table_name`); returns the file's name.
+
+        A :class:`SpooledTable` is read back and written a block of rows at a time.
+        """
+        if isinstance(columns, SpooledTable):
+            rows, blocks = columns.rows, columns.blocks()
+        else:
+            rows, blocks = len(next(iter(columns.values()), ())), [columns]
         chosen = table_name(name, rows)
         if chosen == name:
-            self.write_csv(name, columns)
+            self._write_csv_blocks(name, blocks)
         else:
-            self.write_parquet(chosen, columns)
+            self._write_parquet_blocks(chosen, blocks)
         return chosen
 
     def write_parquet(self, name: str, columns: Mapping[str, Sequence]) -> None:
         """Write ``columns`` as a Parquet file, one row group of :data:`PARQUET_GROUP_ROWS` rows at a time."""
+        self._write_parquet_blocks(name, [columns])
+
+    def _write_csv_blocks(self, name: str, blocks: Iterable[Mapping[str, Sequence]]) -> None:
+        with self._stage(name).open("w", encoding="utf-8", newline="") as handle:
+            for k, columns in enumerate(blocks):
+                write_csv_to(handle, columns, header=k == 0)
+
+    def _write_parquet_blocks(self, name: str, blocks: Iterable[Mapping[str, Sequence]]) -> None:
         import pyarrow
 
-        arrays = {key: np.asarray(values) for key, values in columns.items()}
-        n = len(next(iter(arrays.values()), ()))
-        block = PARQUET_GROUP_ROWS
-        schema = pyarrow.table({key: a[:0] for key, a in arrays.items()}).schema
-        with _pyarrow().ParquetWriter(self._stage(name), schema) as writer:
-            for start in range(0, n, block):
-                writer.write_table(pyarrow.table({k: a[start : start + block] for k, a in arrays.items()}))
+        path, writer = self._stage(name), None
+        try:
+            for columns in blocks:
+                arrays = {key: np.asarray(values) for key, values in columns.items()}
+                if writer is None:
+                    schema = pyarrow.table({key: a[:0] for key, a in arrays.items()}).schema
+                    writer = _pyarrow().ParquetWriter(path, schema)
+                n, size = len(next(iter(arrays.values()), ())), PARQUET_GROUP_ROWS
+                for start in range(0, n, size):
+                    writer.write_table(pyarrow.table({k: a[start : start + size] for k, a in arrays.items()}))
+        finally:
+            if writer is not None:
+                writer.close()
 
     def write_figure(self, name: str, figure: object, dpi: int = 110, format: str = "png") -> None:
         """Save a matplotlib Figure as ``format`` (png, svg or pdf), without a date in the file."""

@@ -185,3 +185,51 @@ def test_a_rerun_stopped_while_committing_leaves_one_run_or_the_other(tmp_path, 
             second.commit()
     assert len(renamed) == 2
     assert {p.name: p.read_text() for p in out.iterdir()} == {"a.txt": "second", "b.txt": "second"}
+
+
+def test_a_spooled_table_gives_back_every_value_and_dtype_it_was_given_in_any_block_size():
+    from flightsim.output import SpooledTable, TableRows
+
+    rng = np.random.default_rng(1)
+    blocks = [
+        {"draw": np.arange(a, b), "x": rng.normal(size=b - a), "ok": rng.random(b - a) > 0.5}
+        for a, b in ((0, 7), (7, 8), (8, 30))
+    ]
+    whole = {key: np.concatenate([b[key] for b in blocks]) for key in blocks[0]}
+    table = SpooledTable()
+    for block in blocks:
+        table.append(block)
+    assert table.rows == 30 and list(table) == ["draw", "x", "ok"]
+    for key, values in whole.items():
+        np.testing.assert_array_equal(table[key], values)
+        assert table[key].dtype == values.dtype
+    again = list(table.blocks(rows=4))
+    assert [len(b["x"]) for b in again] == [4] * 7 + [2]
+    for key, values in whole.items():
+        np.testing.assert_array_equal(np.concatenate([b[key] for b in again]), values)
+    with pytest.raises(ValueError, match="columns"):
+        table.append({"x": np.zeros(1)})
+    folder = table.folder
+    assert folder.is_dir()
+    del table
+    assert not folder.exists()  # the temporary files go with the table
+    short = TableRows(rows=30)  # below PARQUET_MIN_ROWS: held
+    for block in blocks:
+        short.append(block)
+    held = short.done()
+    assert isinstance(held, dict) and all(np.array_equal(held[k], v) for k, v in whole.items())
+
+
+def test_a_spooled_table_is_written_as_the_table_it_holds(tmp_path, monkeypatch):
+    from flightsim import output
+
+    table = output.SpooledTable()
+    columns = {"a": np.linspace(0, 1, 45), "b": np.arange(45) % 3 == 0}
+    for start in range(0, 45, 10):
+        table.append({k: v[start : start + 10] for k, v in columns.items()})
+    monkeypatch.setattr(output, "PARQUET_GROUP_ROWS", 16)  # blocks of 16 rows
+    with Outputs(tmp_path / "spooled") as out:
+        assert out.write_table("t.csv", table) == "t.csv"  # 45 rows: CSV
+    with Outputs(tmp_path / "held") as out:
+        out.write_table("t.csv", columns)
+    assert (tmp_path / "spooled" / "t.csv").read_bytes() == (tmp_path / "held" / "t.csv").read_bytes()
