@@ -56,7 +56,11 @@ class Result:
 
     @property
     def tables(self) -> dict[str, dict]:
-        """Every CSV file of the run, by file name: column name to numpy array."""
+        """Every CSV file of the run, by file name: column name to numpy array.
+
+        A per-case table of 100,000 rows or more is read back from the run's temporary files
+        (:class:`flightsim.output.SpooledTable`) each time this is asked for.
+        """
         import numpy as np
 
         return {

@@ -1,18 +1,24 @@
 """A case's ``sweep:`` (any keys, one or a grid of two) or ``dispersion:`` (Monte Carlo), for any model.
 
-The flight study supplies ``columns``: the per-case results as arrays, from one batch. This
-module turns them into ``sweep.csv`` or ``dispersion.csv`` and the summary results; the words
-(:mod:`flightsim.text`) and the figure (:mod:`flightsim.plots`) are rendered from the
-:class:`Ensemble` it leaves in the study's ``data``.
+The flight study supplies the per-case results as arrays, a window of consecutive cases at a
+time (:func:`flightsim.studies.flight.fly_batches`). This module writes them into
+``sweep.csv`` or ``dispersion.csv`` as they come (a long table goes to temporary files, and is
+written as ``.parquet`` where pyarrow is installed: :class:`flightsim.output.TableRows`), keeps
+only the results it summarises, and computes the summary; the words (:mod:`flightsim.text`)
+and the figure (:mod:`flightsim.plots`) are rendered from the :class:`Ensemble` it leaves in the
+study's ``data``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
 from flightsim.analysis import ensemble as statistics
+from flightsim.integrate import combined_stats
+from flightsim.output import TableRows
 from flightsim.studies import Study
 
 
@@ -21,7 +27,8 @@ class Ensemble:
     """What the words and the figure of a sweep or dispersion are drawn from.
 
     ``varied`` maps each swept or drawn key (by field name) to its values per case; ``axes``
-    holds a sweep's axes (one array per key); ``shown`` the results summarised.
+    holds a sweep's axes (one array per key); ``shown`` the results summarised, and ``columns``
+    their values per case (the study's table has every result).
     """
 
     varied: dict[str, np.ndarray]
@@ -39,34 +46,45 @@ def inputs(variations: dict[tuple[str, str], np.ndarray]) -> dict[str, np.ndarra
     }
 
 
-def study(
-    model, case, variations, columns: dict[str, np.ndarray], solver: dict, *, extra_tables=None
-) -> Study:
-    """The study of a sweep or a dispersion, from its batch's per-case ``columns``."""
-    if case.sweep is not None:
-        return sweep(case, variations, columns, solver, model.ode.sweep_result, extra_tables or {})
-    return dispersion(case, variations, columns, solver, model.ode.dispersion_results, extra_tables or {})
-
-
-def sweep(case, variations, columns, solver, default_result, extra_tables) -> Study:
+def study(model, case, variations, parts: Iterable[tuple[int, dict[str, np.ndarray], dict]]) -> Study:
+    """The study of a sweep or a dispersion, from its batch's ``parts``: ``(start, columns,
+    solver)`` of each window of consecutive cases, in order, ``columns`` the window's per-case
+    results and ``solver`` its :meth:`~flightsim.integrate.BatchTrajectory.stats`."""
     varied = inputs(variations)
-    result = case.sweep.result or default_result or next(iter(columns))
+    n = next(iter(varied.values())).size
+    if case.sweep is not None:
+        name, numbered = "sweep.csv", False
+        wanted = case.sweep.result or model.ode.sweep_result
+        pick = lambda columns: (wanted or next(iter(columns)),)  # noqa: E731
+    else:
+        name, numbered = "dispersion.csv", True
+        wanted = case.dispersion.results or model.ode.dispersion_results
+        pick = lambda columns: tuple(wanted or columns)  # noqa: E731
+    table, kept, solvers = TableRows(n), {}, []
+    for start, columns, solver in parts:
+        stop = start + len(next(iter(columns.values())))
+        first = {"draw": np.arange(start, stop)} if numbered else {}
+        table.append({**first, **{key: v[start:stop] for key, v in varied.items()}, **columns})
+        for result in pick(columns):
+            kept.setdefault(result, []).append(np.array(columns[result]))  # a copy: not the window's arrays
+        solvers.append(solver)
+    kept = {result: np.concatenate(values) for result, values in kept.items()}
+    found = (sweep if case.sweep is not None else dispersion)(case, varied, kept, tuple(kept))
+    found.solver = combined_stats(solvers)
+    found.tables = {name: table.done()}
+    return found
+
+
+def sweep(case, varied, columns, shown) -> Study:
+    (result,) = shown
     values = np.asarray(columns[result], dtype=float)
     results = {"n_cases": int(values.size), "result": result, **statistics.extremes(values, varied)}
     axes = tuple(np.asarray(axis.values) for _, axis in case.sweep.axes)
-    return Study(
-        kind="sweep",
-        results=results,
-        solver=solver,
-        tables={"sweep.csv": {**varied, **columns}, **extra_tables},
-        data=Ensemble(varied, columns, (result,), axes),
-    )
+    return Study(kind="sweep", results=results, solver={}, data=Ensemble(varied, columns, shown, axes))
 
 
-def dispersion(case, variations, columns, solver, default_results, extra_tables) -> Study:
+def dispersion(case, drawn, columns, chosen) -> Study:
     block = case.dispersion
-    drawn = inputs(variations)
-    chosen = tuple(block.results or default_results or columns)
     numeric = [r for r in chosen if columns[r].dtype != bool]
     flags = [r for r in chosen if columns[r].dtype == bool]
     results = {
@@ -75,10 +93,4 @@ def dispersion(case, variations, columns, solver, default_results, extra_tables)
         "percentiles": {r: statistics.distribution(np.asarray(columns[r], dtype=float)) for r in numeric},
         **{f"probability_{r}": statistics.probability(columns[r]) for r in flags},
     }
-    return Study(
-        kind="dispersion",
-        results=results,
-        solver=solver,
-        tables={"dispersion.csv": {"draw": np.arange(block.n), **drawn, **columns}, **extra_tables},
-        data=Ensemble(drawn, columns, chosen),
-    )
+    return Study(kind="dispersion", results=results, solver={}, data=Ensemble(drawn, columns, chosen))

@@ -1,17 +1,19 @@
 """Flights of any ODE model: one flight, a sweep or a dispersion, written once for every model.
 
 A model's :class:`~flightsim.models.Ode` says what to integrate and what to report; this
-module turns a case into runner calls (:func:`fly`, :func:`fly_batch`) and the results into a
-:class:`~flightsim.studies.Study`:
+module turns a case into runner calls (:func:`fly`, :func:`fly_batch`, :func:`fly_batches`)
+and the results into a :class:`~flightsim.studies.Study`:
 
 * one flight: ``results`` from :attr:`Ode.results`, ``timeseries.csv`` on the output grid;
-* a sweep or dispersion: one batch of every case (:mod:`flightsim.studies.ensemble`), the
-  per-case results from :attr:`Ode.batch_results`, and the nominal flight's timeseries.
+* a sweep or dispersion: one batch of every case, handed back a window of cases at a time
+  (:mod:`flightsim.studies.ensemble`), the per-case results from :attr:`Ode.batch_results`,
+  and the nominal flight's timeseries.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+import contextlib
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,8 +26,9 @@ from flightsim.integrate import (
     Trajectory,
     per_case,
     simulate,
-    simulate_batch,
+    simulate_batches,
 )
+from flightsim.integrate.batch import WINDOW_CASES
 from flightsim.studies import Study
 
 
@@ -155,6 +158,22 @@ def fly_batch(
     IntegrationError
         A case failed, or an event that marks a failure ended one; the message names its values.
     """
+    ((_, batch),) = fly_batches(model, params, initial, settings, varied, inputs, progress, window=None)
+    return batch
+
+
+def fly_batches(
+    model, params, initial, settings: Settings, varied, inputs=None, progress=None, *, window=WINDOW_CASES
+) -> Iterator[tuple[int, BatchTrajectory]]:
+    """:func:`fly_batch`, handed back ``window`` consecutive cases at a time
+    (:func:`flightsim.integrate.simulate_batches`): ``(start, batch)`` of each window, in order.
+
+    Raises
+    ------
+    IntegrationError
+        At the first window with a failed case, or with a case that an event marking a failure
+        ended; the message names the first such case's values.
+    """
     ode = model.ode
     cases = Variations(varied)
     p = cases.record("parameters", params)
@@ -162,7 +181,7 @@ def fly_batch(
     y0 = np.array(np.broadcast_to(y0.reshape(len(ode.states), -1), (len(ode.states), cases.n)))
     problem = _problem(ode, p, inputs)
     compiled = getattr(settings, "kernel", "numpy") == "compiled"
-    batch = simulate_batch(
+    windows = simulate_batches(
         problem.pop("rhs"),
         y0,
         problem.pop("params"),
@@ -170,16 +189,19 @@ def fly_batch(
         names=ode.columns,
         progress=progress,
         kernel=ode.kernel if compiled else None,
+        window=window,
         **problem,
     )
-    batch.raise_failures(lambda i: f"{cases.label(i)} failed")
-    for name, failure in _failures(ode).items():
-        t, _ = batch.first(name)
-        hit = np.flatnonzero(~np.isnan(t))
-        if hit.size:
-            i = int(hit[0])
-            raise IntegrationError(f"{cases.label(i)}: {failure.format(t=t[i])}")
-    return batch
+    with contextlib.closing(windows):  # a failed window stops the workers at once
+        for start, batch in windows:
+            batch.raise_failures(lambda i, start=start: f"{cases.label(start + i)} failed")
+            for name, failure in _failures(ode).items():
+                t, _ = batch.first(name)
+                hit = np.flatnonzero(~np.isnan(t))
+                if hit.size:
+                    i = int(hit[0])
+                    raise IntegrationError(f"{cases.label(start + i)}: {failure.format(t=t[i])}")
+            yield start, batch
 
 
 def timeseries(model, case, trajectory: Trajectory) -> dict:
@@ -214,10 +236,13 @@ def run(model, case, progress=None) -> Study:
     if case.sweep is not None or case.dispersion is not None:
         variations = case.variations()
         inputs = getattr(case, "inputs", None)
-        batch = fly_batch(model, case.parameters, case.initial, case.simulation, variations, inputs, progress)
-        nominal = {"timeseries.csv": timeseries(model, case, fly_case(model, case))}
-        columns = batch_results(model, case, batch)
-        return ensemble.study(model, case, variations, columns, batch.stats(), extra_tables=nominal)
+        nominal = case.parameters, case.initial, case.simulation
+        windows = fly_batches(model, *nominal, variations, inputs, progress)
+        with contextlib.closing(windows):  # an error while the study takes them stops the workers
+            parts = ((start, batch_results(model, case, batch), batch.stats()) for start, batch in windows)
+            found = ensemble.study(model, case, variations, parts)
+        found.tables["timeseries.csv"] = timeseries(model, case, fly_case(model, case))
+        return found
     trajectory = fly_case(model, case, progress=progress)
     results = model.ode.results or _final
     return Study(

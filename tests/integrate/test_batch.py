@@ -387,3 +387,21 @@ def test_a_batch_handed_back_in_windows_is_the_whole_batch_to_the_last_bit(worke
         k: v for k, v in whole.stats().items() if k != "wall_time_s"
     }
 
+
+def test_a_failed_case_in_a_later_window_is_named_by_its_place_in_the_whole_batch():
+    # fly_batches raises at the first window with a failed case, naming that case's values.
+    glider = models.get("glider")
+    cl = np.full(30, 0.9)
+    cl[17] = 1.7  # this case's state grows without bound (blows_up): it fails
+    varied = {("parameters", "cl"): cl}
+
+    def blows_up(t, y, p):
+        return np.where(p.cl > 1.5, 0.5 * y, model.rhs(t, y, p))
+
+    odd = dataclasses.replace(glider, ode=dataclasses.replace(glider.ode, rhs=blows_up))
+    windows = flight.fly_batches(odd, P, Y0, SETTINGS, varied, window=8)
+    start, first = next(windows)
+    assert start == 0 and first.n_cases == 8
+    assert next(windows)[0] == 8
+    with pytest.raises(IntegrationError, match=r"^the flight with cl = 1.7 failed: .*overflow"):
+        next(windows)  # cases 16 to 23: case 17 failed

@@ -148,3 +148,27 @@ def test_b727_bad_dispersion_key_exits_2(cli, tmp_path):
     result = cli("b727", "--set", "dispersion={n: 5, theta_rad: {dist: uniform, low: 1.4, high: 1.6}}")
     assert result.exit_code == 2
     assert "`dispersion.theta_rad` reaches 1.5" in result.stderr and "85 deg" in result.stderr
+
+
+@pytest.mark.parametrize(("window", "spool"), [(64, 100), (1000, 100), (64, 10_000)])
+def test_a_dispersion_in_windows_or_spooled_writes_the_same_files(cli, tmp_path, monkeypatch, window, spool):
+    # Against the whole batch held (one window, no spool), the same files to the last byte,
+    # whether the batch comes back in windows of 64 draws, or its table goes to temporary files.
+    from flightsim import output
+    from flightsim.integrate import batch as runner
+
+    assert cli("glider", "--set", DISPERSION, "--out", "whole", "--no-plots").exit_code == 0
+    monkeypatch.setattr(runner, "WINDOW_CASES", window)
+    monkeypatch.setattr(output, "PARQUET_MIN_ROWS", spool)
+    monkeypatch.setattr(output, "_pyarrow", lambda: None)  # CSV whatever the size: bytes to compare
+    made = []
+    real = output.SpooledTable.__init__
+    monkeypatch.setattr(output.SpooledTable, "__init__", lambda self: made.append(1) or real(self))
+    assert cli("glider", "--set", DISPERSION, "--out", "cut", "--no-plots").exit_code == 0
+    assert len(made) == (spool <= 300)
+    for name in ("dispersion.csv", "timeseries.csv"):
+        assert (tmp_path / "cut" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes()
+    whole, cut = (json.loads((tmp_path / f / "summary.json").read_text()) for f in ("whole", "cut"))
+    for part in (whole, cut):
+        part["solver"].pop("wall_time_s")
+    assert cut == whole
