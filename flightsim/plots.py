@@ -9,6 +9,7 @@ what to mark. :func:`figures` gives the figures of any study.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -321,9 +322,9 @@ def histograms(
         unit = label(name, states).rpartition(" [")[2].rstrip("]")
         unit = "" if unit == "-" else " " + unit
         if valid.size:
-            for p, style in ((5, ":"), (50, "--"), (95, ":")):
-                at = np.percentile(valid, p)
-                text = f"p{p} = {at:,.6g}{unit}".replace("-", "\N{MINUS SIGN}")
+            marks = np.percentile(valid, (5, 50, 95))
+            for p, at, text, style in zip((5, 50, 95), marks, _alike(marks), (":", "--", ":"), strict=True):
+                text = f"p{p} = {text}{unit}".replace("-", "\N{MINUS SIGN}")
                 ax.axvline(at, color=MARK, linestyle=style, linewidth=1.0, label=text)
             if name in (limits or {}):
                 value, text = limits[name]
@@ -334,6 +335,17 @@ def histograms(
         ax.grid(True, alpha=0.4)
     figure.suptitle(title)
     return figure
+
+
+def _alike(values: np.ndarray) -> list[str]:
+    """``values`` written with the same decimals, enough for three digits of their spread
+    (``481.8``, ``513.8``, ``543.9``: not ``481.794`` beside ``543.85``); six significant
+    digits each where they do not differ."""
+    spread = float(np.ptp(values))
+    if not (np.isfinite(spread) and spread > 0):
+        return [f"{v:,.6g}" for v in values]
+    decimals = min(6, max(0, 2 - math.floor(math.log10(spread))))
+    return [f"{v:,.{decimals}f}" for v in values]
 
 
 def state_panel(run, states, group: Sequence[str], *, marks: Sequence[tuple[float, str]] = ()) -> Panel:

@@ -450,7 +450,25 @@ def test_the_gliders_results_read_as_a_textbook_names_them(shipped_runs):
     assert "P(reaches the land) = 1.000 (2,000 of 2,000)" in figure._suptitle.get_text()
     ranges = _result(shipped_runs, CONFIGS / "glider_monte_carlo.yaml").study.data.columns["x_touchdown_ft"]
     legend = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
-    assert f"p50 = {np.percentile(ranges, 50):,.6g} ft" in legend  # the percentiles with their unit
+    marks = [t for t in legend if t.startswith("p")]
+    assert [t.split(" = ")[0] for t in marks] == ["p5", "p50", "p95"]
+    assert all(t.endswith(" ft") for t in marks)  # the percentiles with their unit
+    p50 = float(marks[1].split(" = ")[1].removesuffix(" ft").replace(",", ""))
+    assert p50 == pytest.approx(np.percentile(ranges, 50), abs=0.5)  # whole feet: a spread of 2,000 ft
+    assert {len(t.split(" = ")[1].partition(".")[2].removesuffix(" ft")) for t in marks} == {0}
+
+
+@pytest.mark.parametrize(
+    ("values", "expected"),
+    [
+        ([481.794, 513.806, 543.85], ["481.8", "513.8", "543.9"]),  # a spread of 62: tenths
+        ([23677.5, 24700.2, 25726.4], ["23,678", "24,700", "25,726"]),
+        ([0.0012, 0.00155, 0.0019], ["0.001200", "0.001550", "0.001900"]),  # a spread of 7e-4
+        ([7.0, 7.0, 7.0], ["7", "7", "7"]),  # no spread: six significant digits
+    ],
+)
+def test_the_percentiles_of_a_histogram_share_their_decimals(values, expected):
+    assert plots._alike(np.array(values)) == expected
 
 
 def test_distances_of_hundreds_of_thousands_of_feet_are_read_in_nautical_miles_too(shipped_runs):
