@@ -265,12 +265,24 @@ class FlightCase:
                 raise err.under(section) from None
         return dataclasses.replace(self, sweep=None, dispersion=None, **replaced)
 
-    def variations(self) -> dict[tuple[str, str], object]:
-        """``(section, field)`` to the array of its values, one per case of the sweep or dispersion."""
+    def variations(self, start: int = 0, stop: int | None = None) -> dict[tuple[str, str], object]:
+        """``(section, field)`` to the array of its values, one per case of the sweep or
+        dispersion: cases ``start`` to ``stop - 1`` (all by default)."""
         block = self.sweep or self.dispersion
-        values = block.grid() if isinstance(block, Sweep) else block.draws()
-        name = "sweep" if isinstance(block, Sweep) else "dispersion"
+        if isinstance(block, Sweep):
+            name, values = "sweep", {key: v[start:stop] for key, v in block.grid().items()}
+        else:
+            name, values = "dispersion", block.draws(start, stop)
         return {self.resolve(key, (name, key)): v for key, v in values.items()}
+
+    @property
+    def n_cases(self) -> int:
+        """Cases of the sweep or dispersion (1 for a single flight)."""
+        if self.dispersion is not None:
+            return self.dispersion.n
+        if self.sweep is not None:
+            return math.prod(len(axis.values) for _, axis in self.sweep.axes)
+        return 1
 
     def _outside_bounds(self, resolved: tuple[str, str], values) -> int:
         """How many of ``values`` break the bounds declared on the field."""

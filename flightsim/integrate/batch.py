@@ -14,15 +14,24 @@ import contextlib
 import contextvars
 import dataclasses
 import functools
+import itertools
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
 from flightsim.errors import IntegrationError
 from flightsim.integrate import pace, pool
 from flightsim.integrate.params import take
-from flightsim.integrate.results import LARGE, MAX_WALL_TIME_S, BatchTrajectory, Event, EventHits, Settings
+from flightsim.integrate.results import (
+    LARGE,
+    MAX_WALL_TIME_S,
+    BatchTrajectory,
+    Event,
+    Settings,
+    gather_hits,
+    merged,
+)
 from flightsim.integrate.rk45 import Batch, Outcomes
 from flightsim.integrate.single import Progress, Rhs, simulate
 from flightsim.integrate.threads import one_blas_thread
@@ -142,12 +151,8 @@ def simulate_batches(
     kernel: str | None = None,
     window: int | None = WINDOW_CASES,
 ) -> Iterator[tuple[int, BatchTrajectory]]:
-    """:func:`simulate_batch`, handed back ``window`` consecutive cases at a time, in order.
-
-    For a batch too large to hold whole: the caller takes each window's results and lets them
-    go, so memory holds the inputs and a few windows, whatever the batch's size. The workers
-    (local processes or a Dask cluster's) are given every window's chunks at once and never
-    wait between windows; the answer is :func:`simulate_batch`'s to the last bit.
+    """:func:`simulate_batch`, handed back ``window`` consecutive cases at a time, in order
+    (:func:`simulate_windows` of the windows of ``y0`` and ``params``).
 
     Parameters
     ----------
@@ -155,6 +160,65 @@ def simulate_batches(
         Cases per window (the last may have fewer); None: the whole batch as one window.
     Other parameters
         As for :func:`simulate_batch`.
+    """
+    y0 = np.asarray(y0, dtype=float)
+    n = y0.shape[-1]
+    size = max(n, 1) if window is None else window
+
+    def windows():
+        for a in range(0, max(n, 1), size):
+            b = min(a + size, n)
+            yield (y0, params) if b - a == n else (y0[:, a:b], take(params, np.arange(a, b), n))
+
+    return simulate_windows(
+        rhs,
+        windows(),
+        n,
+        settings,
+        names=names,
+        events=events,
+        t0=t0,
+        t_final=t_final,
+        breakpoints=breakpoints,
+        workers=workers,
+        progress=progress,
+        kernel=kernel,
+    )
+
+
+def simulate_windows(
+    rhs: Rhs,
+    windows: Iterable[tuple[np.ndarray, object]],
+    n: int,
+    settings: Settings,
+    *,
+    names: Sequence[str],
+    events: Sequence[Event] = (),
+    t0: float = 0.0,
+    t_final: float | np.ndarray | None = None,
+    breakpoints: Sequence[float] | np.ndarray = (),
+    workers: int | None = None,
+    progress: Progress | None = None,
+    kernel: str | None = None,
+) -> Iterator[tuple[int, BatchTrajectory]]:
+    """A batch of ``n`` cases given and handed back a window of consecutive cases at a time.
+
+    For a batch too large to hold whole: ``windows`` yields the ``(y0, params)`` of each window
+    in turn (as :func:`simulate_batch` takes them, for the window's cases alone), and is asked
+    for one only when the workers (local processes or a Dask cluster's) are about to need it;
+    the caller takes each window's results and lets them go. So memory holds a few windows'
+    inputs and results, whatever the batch's size, and the workers never wait between windows.
+    The answer is :func:`simulate_batch`'s for the whole batch, to the last bit.
+
+    Parameters
+    ----------
+    windows : iterable of (ndarray, object)
+        Each window's initial states, shape (n_states, m), and parameters (fields of ``m``
+        values vary by case), ``n`` cases in all.
+    t_final, breakpoints : as for :func:`simulate_batch`
+        Per-case arrays hold a value (a row) for each of the ``n`` cases.
+    Other parameters
+        As for :func:`simulate_batch`; ``workers`` defaults as for a batch of ``n`` cases.
 
     Yields
     ------
@@ -164,46 +228,59 @@ def simulate_batches(
         Cases ``start`` to ``start + part.n_cases - 1``; its event hits number cases from 0
         within the window, and its ``wall_time_s`` runs from the call to the window's end.
     """
-    y0 = np.asarray(y0, dtype=float)
-    n_states, n = y0.shape
-    if n_states != len(names):
-        raise ValueError(f"`y0` has {n_states} rows, expected {len(names)}")
-    ends = np.broadcast_to(np.asarray(settings.t_final if t_final is None else t_final, dtype=float), (n,))
-    stops = _stops(breakpoints, t0, ends)
-    size = max(n, 1) if window is None else window
-    windows = [(a, min(a + size, n)) for a in range(0, max(n, 1), size)]
     started = time.perf_counter()
+    source = _windows(windows, n, names, settings, t0, t_final, breakpoints)
+    first = next(source)
+    source = itertools.chain([first], source)
     job = Chunk(rhs, settings, tuple(names), tuple(events), t0, kernel)
     remote = EXECUTOR.get() if workers is None and n >= pool.PARALLEL_MIN_CASES else None
     workers = pool.default_workers(n) if workers is None else max(1, min(workers, n))
-    if remote is not None or (workers > 1 and pool.shippable(job, params)):
+    if remote is not None or (workers > 1 and pool.shippable(job, first.params)):
         if kernel is not None and remote is None and pool.start_method() == "fork":
             from flightsim.integrate import compiled
 
             compiled.load(kernel, events)  # once here: the forked workers inherit it
         run = remote or functools.partial(pool.run_chunks, workers=workers)
-        done = run(job, y0, params, ends, stops, windows=windows, progress=progress)
+        done = run(job, source, n, progress=progress)
         with contextlib.closing(done):  # a caller that stops early stops the workers
-            for (start, _), parts in zip(windows, done, strict=True):
-                shifted = [(cases - start, part) for cases, part in parts]
-                yield start, merged(shifted, names, settings, time.perf_counter() - started)
+            for window, parts in done:
+                yield window.start, merged(parts, names, settings, time.perf_counter() - started)
         return
-    for start, stop in windows:
-        whole = stop - start == n
-        cases = slice(start, stop)
-        y, p = (y0, params) if whole else (y0[:, cases], take(params, np.arange(start, stop), n))
+    for window in source:
         told = progress
-        if progress is not None and not whole:
-            told = lambda fraction, a=start, m=stop - start: progress((a + fraction * m) / n)  # noqa: E731
+        if progress is not None and window.size != n:
+            told = lambda fraction, a=window.start, m=window.size: progress((a + fraction * m) / n)  # noqa: E731
+        inputs = (window.y0, window.params, settings, events, t0, window.stops, window.ends, told)
         if kernel is not None:
             from flightsim.integrate import compiled
 
-            out = compiled.run(kernel, y, p, settings, events, t0, stops[cases], ends[cases], told)
+            out = compiled.run(kernel, *inputs)
         elif settings.method == "RK45":
-            out = _rk45_chunked(rhs, y, p, settings, events, t0, stops[cases], ends[cases], told)
+            out = _rk45_chunked(rhs, *inputs)
         else:
-            out = _one_by_one(rhs, y, p, settings, names, events, t0, stops[cases])
-        yield start, _trajectory(out, names, events, settings, time.perf_counter() - started)
+            out = _one_by_one(rhs, window.y0, window.params, settings, names, events, t0, window.stops)
+        yield window.start, _trajectory(out, names, events, settings, time.perf_counter() - started)
+
+
+def _windows(windows, n: int, names, settings, t0: float, t_final, breakpoints) -> Iterator[pool.Window]:
+    """Each window's :class:`~flightsim.integrate.pool.Window`: its inputs checked, its ends and
+    switching times (:func:`_stops`) its own."""
+    t_final = np.asarray(settings.t_final if t_final is None else t_final, dtype=float)
+    breakpoints = np.asarray(breakpoints, dtype=float)
+    if breakpoints.ndim == 2 and breakpoints.shape[0] != n:
+        raise ValueError(f"`breakpoints` has {breakpoints.shape[0]} rows for {n} cases")
+    start = 0
+    for y0, params in windows:
+        y0 = np.asarray(y0, dtype=float)
+        n_states, m = y0.shape
+        if n_states != len(names):
+            raise ValueError(f"`y0` has {n_states} rows, expected {len(names)}")
+        ends = np.broadcast_to(t_final[start : start + m] if t_final.ndim else t_final, (m,))
+        stops = _stops(breakpoints[start : start + m] if breakpoints.ndim == 2 else breakpoints, t0, ends)
+        yield pool.Window(start, y0, params, ends, stops)
+        start += m
+    if start != n:
+        raise ValueError(f"the windows hold {start} cases, expected {n}")
 
 
 def _trajectory(out: Outcomes, names, events, settings, wall: float) -> BatchTrajectory:
@@ -214,7 +291,7 @@ def _trajectory(out: Outcomes, names, events, settings, wall: float) -> BatchTra
         final=out.final,
         status=out.status,
         messages=tuple(out.messages),
-        events=_gather_hits(out.hits, events, len(names)),
+        events=gather_hits(out.hits, events, len(names)),
         nfev=out.nfev,
         n_steps=out.n_steps,
         method=settings.method,
@@ -366,47 +443,6 @@ class Chunk:
             workers=1,
             kernel=self.kernel,
         )
-
-
-def merged(parts: list, names, settings, wall: float) -> BatchTrajectory:
-    """One BatchTrajectory from the chunks' (every case back at its place in the whole batch)."""
-    order = np.argsort(np.concatenate([c for c, _ in parts]))
-
-    def joined(field: str, axis: int = -1) -> np.ndarray:
-        return np.take(np.concatenate([getattr(b, field) for _, b in parts], axis=axis), order, axis=axis)
-
-    events = {}
-    for name in parts[0][1].events:
-        hits = [(c[b.events[name].case], b.events[name].t, b.events[name].y) for c, b in parts]
-        events[name] = EventHits(*(np.concatenate(part, axis=-1) for part in zip(*hits, strict=True)))
-    messages = [m for _, b in parts for m in b.messages]
-    return BatchTrajectory(
-        names=tuple(names),
-        t_end=joined("t_end"),
-        final=joined("final"),
-        status=joined("status"),
-        messages=tuple(messages[i] for i in order),
-        events=events,
-        nfev=joined("nfev"),
-        n_steps=joined("n_steps"),
-        method=settings.method,
-        rtol=settings.rtol,
-        atol=settings.atol,
-        wall_time_s=wall,
-    )
-
-
-def _gather_hits(hits: dict[str, list], events: Sequence[Event], n_states: int) -> dict[str, EventHits]:
-    out = {}
-    for event in events:
-        chunks = hits[event.name]
-        if chunks:
-            out[event.name] = EventHits(
-                *(np.concatenate(part, axis=-1) for part in zip(*chunks, strict=True))
-            )
-        else:
-            out[event.name] = EventHits(np.empty(0, dtype=int), np.empty(0), np.empty((n_states, 0)))
-    return out
 
 
 def _one_by_one(rhs, y0, params, settings, names, events, t0, stops) -> Outcomes:

@@ -25,7 +25,6 @@ import numpy as np
 
 from flightsim.errors import WorkerMismatch
 from flightsim.integrate import batch, pool
-from flightsim.integrate.params import take
 
 DASK_CHUNK_CASES = 16_384
 """Most cases a task sent to a Dask worker holds."""
@@ -102,7 +101,7 @@ class DaskChunks:
         self.client = client
         self.kernel_checked = False
 
-    def __call__(self, job, y0, params, ends, stops, windows, progress=None) -> Iterator[list]:
+    def __call__(self, job, windows, n: int, progress=None) -> Iterator[tuple]:
         """As :func:`pool.run_chunks`: each window cut into consecutive tasks of
         :func:`chunk_cases` cases, a few windows in flight at a time (:func:`pool.stream_windows`);
         a task handed back is forgotten by the cluster."""
@@ -111,19 +110,15 @@ class DaskChunks:
         if job.kernel is not None and not self.kernel_checked:
             check_workers(self.client, COMPILED)  # a worker without numba would fail every chunk
             self.kernel_checked = True
-        n = y0.shape[1]
         threads = sum(self.client.nthreads().values())
         size = chunk_cases(n, threads)
-        plan = [[np.arange(a, min(a + size, b)) for a in range(start, b, size)] for start, b in windows]
-
-        def submit(c):
-            return self.client.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1], pure=False)
-
         return pool.stream_windows(
-            plan,
-            submit,
+            windows,
+            lambda window: [np.arange(a, min(a + size, window.size)) for a in range(0, window.size, size)],
+            lambda window, cases: self.client.submit(job, *window.chunk(cases), pure=False),
             lambda futures: wait(futures, return_when="FIRST_COMPLETED").done,
             slots=threads,
+            n=n,
             progress=progress,
             cancel=self.client.cancel,
         )

@@ -21,6 +21,7 @@ import os
 import pickle
 import threading
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -76,87 +77,120 @@ def shippable(*objects, method: str | None = None) -> bool:
     return (method or start_method()) == "fork" or b"__main__" not in data
 
 
+class Window(NamedTuple):
+    """The inputs of a window of consecutive cases of a batch: ``start`` is its first case's
+    index in the batch; ``y0`` (n_states, m), ``params`` (fields of ``m`` values or one),
+    ``ends`` (m,) and ``stops`` (m, k + 1) are its own, numbered from 0."""
+
+    start: int
+    y0: np.ndarray
+    params: object
+    ends: np.ndarray
+    stops: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return self.y0.shape[1]
+
+    def chunk(self, cases: np.ndarray) -> tuple:
+        """The arguments of ``job(y0, params, ends, breakpoints)`` for the window's ``cases``."""
+        params = take(self.params, cases, self.size)
+        return self.y0[:, cases], params, self.ends[cases], self.stops[cases, :-1]
+
+
 def run_chunks(
     job: Callable,
-    y0: np.ndarray,
-    params,
-    ends: np.ndarray,
-    stops: np.ndarray,
+    windows: Iterable[Window],
+    n: int,
     workers: int,
-    windows: Sequence[tuple[int, int]],
     progress=None,
     method: str | None = None,
-) -> Iterator[list]:
-    """``job(y0, params, ends, breakpoints)`` on every chunk in ``workers`` processes.
+) -> Iterator[tuple[Window, list]]:
+    """``job(y0, params, ends, breakpoints)`` on every chunk of the ``windows`` (``n`` cases in
+    all) in ``workers`` processes.
 
-    Each window ``(start, stop)`` of consecutive cases is cut into interleaved chunks (the
-    module's docstring says why). Yields each window's ``[(cases, result), ...]``, one pair per
-    chunk, ``cases`` the indices of its cases, in window order (:func:`stream_windows`: a few
-    windows are queued at a time, so the workers never wait between windows and the queue
-    never holds the whole batch). ``progress(fraction)`` is told the share of cases done as
-    chunks finish.
+    Each window is cut into interleaved chunks (the module's docstring says why). Yields each
+    window with its ``[(cases, result), ...]``, one pair per chunk, ``cases`` the indices of its
+    cases in the window, in window order (:func:`stream_windows`: windows are asked for and
+    queued a few at a time, so the workers never wait between windows and neither the queue nor
+    this process holds the whole batch). ``progress(fraction)`` is told the share of cases done
+    as chunks finish.
     """
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    n = y0.shape[1]
-    plan = []
-    for start, stop in windows:
-        size = stop - start
+    def cut(window: Window) -> list[np.ndarray]:
+        size = window.size
         count = max(min(size, workers), min(workers * CHUNKS_PER_WORKER, size // MIN_CHUNK_CASES))
-        plan.append([np.arange(start + i, stop, count) for i in range(count)])
+        return [np.arange(i, size, count) for i in range(count)]
+
     with executor(workers, method) as running:
         yield from stream_windows(
-            plan,
-            lambda c: running.submit(job, y0[:, c], take(params, c, n), ends[c], stops[c, :-1]),
+            windows,
+            cut,
+            lambda window, cases: running.submit(job, *window.chunk(cases)),
             lambda futures: wait(futures, return_when=FIRST_COMPLETED).done,
             slots=workers,
+            n=n,
             progress=progress,
         )
 
 
 def stream_windows(
-    plan: Sequence[Sequence[np.ndarray]],
+    windows: Iterable[Window],
+    cut: Callable,
     submit: Callable,
     first_done: Callable,
     slots: int,
+    n: int,
     progress=None,
     cancel: Callable = lambda futures: None,
-) -> Iterator[list]:
-    """Run the chunks ``plan[w]`` (arrays of case indices) of each window ``w`` and hand back
-    each window's ``[(cases, result), ...]`` in window order, once it and every window before it
-    are done.
+) -> Iterator[tuple[Window, list]]:
+    """Run the chunks of each of the ``windows`` and hand back each window with its
+    ``[(cases, result), ...]`` in window order, once it and every window before it are done.
 
-    ``submit(cases)`` starts a chunk and returns its future; ``first_done(futures)`` waits for
-    any of them and returns those done. Only the windows that keep ``slots`` workers busy twice
-    over (two at least) are queued beyond the one handed back next: the queue holds a few
-    windows' inputs and results, not the batch's. ``cancel(futures)`` is called with the
-    chunks still running if the caller stops early.
+    ``cut(window)`` gives a window's chunks (arrays of its case indices), ``submit(window,
+    cases)`` starts one and returns its future, and ``first_done(futures)`` waits for any of
+    them and returns those done. A window is asked of ``windows`` only when it is queued, and
+    only the windows that keep ``slots`` workers busy twice over (two at least) are queued
+    beyond the one handed back next: the queue holds a few windows' inputs and results, not the
+    batch's. ``cancel(futures)`` is called with the chunks still queued if the caller stops
+    early.
     """
     pending: dict = {}
+    source = iter(windows)
+    queued: list = []  # (window, its chunks) by window number; None once handed back
+    counts: list[int] = []
 
-    def put(w: int) -> None:
-        for k, cases in enumerate(plan[w]):
-            pending[submit(cases)] = (w, k)
+    def put() -> None:
+        window = next(source, None)
+        if window is not None:
+            chunks = cut(window)
+            queued.append((window, chunks))
+            counts.append(len(chunks))
+            for k, cases in enumerate(chunks):
+                pending[submit(window, cases)] = (len(queued) - 1, k)
 
     def finished():
-        done, n = 0, sum(c.size for chunks in plan for c in chunks)
+        done = 0
         while pending:
             for future in first_done(list(pending)):
                 w, k = pending.pop(future)
                 result = future.result()
-                done += plan[w][k].size
+                cases = queued[w][1][k]
+                done += cases.size
                 if progress is not None:
                     progress(done / n)
-                yield w, k, (plan[w][k], result)
+                yield w, k, (cases, result)
 
-    ahead = max(2, -(-2 * slots // max(1, min(len(chunks) for chunks in plan))))
     try:
-        for w in range(min(ahead, len(plan))):
-            put(w)
-        for w, parts in enumerate(in_windows(finished(), [len(chunks) for chunks in plan])):
-            if w + ahead < len(plan):
-                put(w + ahead)
-            yield parts
+        put()
+        ahead = max(2, -(-2 * slots // max(1, counts[0]))) if counts else 0
+        for _ in range(ahead - 1):
+            put()
+        for w, parts in enumerate(in_windows(finished(), counts)):
+            put()
+            window, queued[w] = queued[w][0], None
+            yield window, parts
     finally:
         if pending:
             cancel(list(pending))
@@ -164,15 +198,15 @@ def stream_windows(
 
 def in_windows(finished: Iterable[tuple[int, int, object]], counts: Sequence[int]) -> Iterator[list]:
     """The chunks' results, ``finished`` as ``(window, chunk, result)`` in any order, handed back
-    window by window in window order: window ``w`` (``counts[w]`` chunks) as the list of its
-    results in chunk order, once it and every window before it are complete. A window handed
-    back is no longer held."""
-    waiting: list[dict | None] = [{} for _ in counts]
+    window by window in window order: window ``w`` (``counts[w]`` chunks; ``counts`` may grow
+    as windows are queued) as the list of its results in chunk order, once it and every window
+    before it are complete. A window handed back is no longer held."""
+    waiting: dict[int, dict] = {}
     due = 0
     for w, k, result in finished:
-        waiting[w][k] = result
-        while due < len(counts) and len(waiting[due]) == counts[due]:
-            parts, waiting[due] = waiting[due], None
+        waiting.setdefault(w, {})[k] = result
+        while due < len(counts) and len(waiting.get(due, ())) == counts[due]:
+            parts = waiting.pop(due)
             yield [parts[k] for k in sorted(parts)]
             due += 1
 

@@ -1,7 +1,8 @@
 """What the runner is given and what it returns: settings, events, trajectories, solver statistics.
 
 These types are plain data; :mod:`flightsim.integrate.single` and
-:mod:`flightsim.integrate.batch` fill them in.
+:mod:`flightsim.integrate.batch` fill them in, the latter through the functions at the end
+(a batch's chunks joined, its event hits gathered, its windows' statistics combined).
 """
 
 from __future__ import annotations
@@ -185,3 +186,44 @@ def combined_stats(windows: Sequence[dict]) -> dict:
         **{key: max(total[key]) for key in ("nfev_per_case_max", "n_steps_per_case_max", "wall_time_s")},
         "status": min(total["status"]),
     }
+
+
+def merged(parts: list, names, settings, wall: float) -> BatchTrajectory:
+    """One BatchTrajectory from the chunks' (every case back at its place in the whole batch)."""
+    order = np.argsort(np.concatenate([c for c, _ in parts]))
+
+    def joined(field: str, axis: int = -1) -> np.ndarray:
+        return np.take(np.concatenate([getattr(b, field) for _, b in parts], axis=axis), order, axis=axis)
+
+    events = {}
+    for name in parts[0][1].events:
+        hits = [(c[b.events[name].case], b.events[name].t, b.events[name].y) for c, b in parts]
+        events[name] = EventHits(*(np.concatenate(part, axis=-1) for part in zip(*hits, strict=True)))
+    messages = [m for _, b in parts for m in b.messages]
+    return BatchTrajectory(
+        names=tuple(names),
+        t_end=joined("t_end"),
+        final=joined("final"),
+        status=joined("status"),
+        messages=tuple(messages[i] for i in order),
+        events=events,
+        nfev=joined("nfev"),
+        n_steps=joined("n_steps"),
+        method=settings.method,
+        rtol=settings.rtol,
+        atol=settings.atol,
+        wall_time_s=wall,
+    )
+
+
+def gather_hits(hits: dict[str, list], events: Sequence[Event], n_states: int) -> dict[str, EventHits]:
+    out = {}
+    for event in events:
+        chunks = hits[event.name]
+        if chunks:
+            out[event.name] = EventHits(
+                *(np.concatenate(part, axis=-1) for part in zip(*chunks, strict=True))
+            )
+        else:
+            out[event.name] = EventHits(np.empty(0, dtype=int), np.empty(0), np.empty((n_states, 0)))
+    return out

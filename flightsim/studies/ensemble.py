@@ -46,12 +46,11 @@ def inputs(variations: dict[tuple[str, str], np.ndarray]) -> dict[str, np.ndarra
     }
 
 
-def study(model, case, variations, parts: Iterable[tuple[int, dict[str, np.ndarray], dict]]) -> Study:
-    """The study of a sweep or a dispersion, from its batch's ``parts``: ``(start, columns,
-    solver)`` of each window of consecutive cases, in order, ``columns`` the window's per-case
-    results and ``solver`` its :meth:`~flightsim.integrate.BatchTrajectory.stats`."""
-    varied = inputs(variations)
-    n = next(iter(varied.values())).size
+def study(model, case, parts: Iterable[tuple[int, dict, dict[str, np.ndarray], dict]]) -> Study:
+    """The study of a sweep or a dispersion, from its batch's ``parts``: ``(start, variations,
+    columns, solver)`` of each window of consecutive cases, in order: the window's varied
+    values (``(section, field)`` to values), per-case results and
+    :meth:`~flightsim.integrate.BatchTrajectory.stats`."""
     if case.sweep is not None:
         name, numbered = "sweep.csv", False
         wanted = case.sweep.result or model.ode.sweep_result
@@ -60,16 +59,20 @@ def study(model, case, variations, parts: Iterable[tuple[int, dict[str, np.ndarr
         name, numbered = "dispersion.csv", True
         wanted = case.dispersion.results or model.ode.dispersion_results
         pick = lambda columns: tuple(wanted or columns)  # noqa: E731
-    table, kept, solvers = TableRows(n), {}, []
-    for start, columns, solver in parts:
+    table, kept, drawn, solvers = TableRows(case.n_cases), {}, {}, []
+    for start, variations, columns, solver in parts:
+        varied = inputs(variations)
         stop = start + len(next(iter(columns.values())))
         first = {"draw": np.arange(start, stop)} if numbered else {}
-        table.append({**first, **{key: v[start:stop] for key, v in varied.items()}, **columns})
+        table.append({**first, **varied, **columns})
+        for key, values in varied.items():
+            drawn.setdefault(key, []).append(values)
         for result in pick(columns):
             kept.setdefault(result, []).append(np.array(columns[result]))  # a copy: not the window's arrays
         solvers.append(solver)
     kept = {result: np.concatenate(values) for result, values in kept.items()}
-    found = (sweep if case.sweep is not None else dispersion)(case, varied, kept, tuple(kept))
+    drawn = {key: np.concatenate(values) for key, values in drawn.items()}
+    found = (sweep if case.sweep is not None else dispersion)(case, drawn, kept, tuple(kept))
     found.solver = combined_stats(solvers)
     found.tables = {name: table.done()}
     return found

@@ -26,7 +26,7 @@ from flightsim.integrate import (
     Trajectory,
     per_case,
     simulate,
-    simulate_batches,
+    simulate_windows,
 )
 from flightsim.integrate.batch import WINDOW_CASES
 from flightsim.studies import Study
@@ -158,15 +158,29 @@ def fly_batch(
     IntegrationError
         A case failed, or an event that marks a failure ended one; the message names its values.
     """
-    ((_, batch),) = fly_batches(model, params, initial, settings, varied, inputs, progress, window=None)
+    n = Variations(varied).n
+    cases = lambda start, stop: {key: np.asarray(v)[start:stop] for key, v in varied.items()}  # noqa: E731
+    ((_, batch, _),) = fly_batches(model, params, initial, settings, cases, n, inputs, progress, window=None)
     return batch
 
 
 def fly_batches(
-    model, params, initial, settings: Settings, varied, inputs=None, progress=None, *, window=WINDOW_CASES
-) -> Iterator[tuple[int, BatchTrajectory]]:
-    """:func:`fly_batch`, handed back ``window`` consecutive cases at a time
-    (:func:`flightsim.integrate.simulate_batches`): ``(start, batch)`` of each window, in order.
+    model,
+    params,
+    initial,
+    settings: Settings,
+    cases: Callable[[int, int], Mapping],
+    n: int,
+    inputs=None,
+    progress=None,
+    *,
+    window: int | None = WINDOW_CASES,
+) -> Iterator[tuple[int, BatchTrajectory, dict]]:
+    """:func:`fly_batch` of ``n`` cases, given and handed back ``window`` consecutive cases at a
+    time (:func:`flightsim.integrate.simulate_windows`): ``cases(start, stop)`` gives the varied
+    values of cases ``start`` to ``stop - 1`` when the batch is about to run them, so a batch of
+    any size is never held whole. Yields ``(start, batch, varied)`` of each window, in order,
+    ``varied`` its values of the varied keys.
 
     Raises
     ------
@@ -175,33 +189,41 @@ def fly_batches(
         ended; the message names the first such case's values.
     """
     ode = model.ode
-    cases = Variations(varied)
-    p = cases.record("parameters", params)
-    y0 = initial_state(ode, p, cases.record("initial", initial))
-    y0 = np.array(np.broadcast_to(y0.reshape(len(ode.states), -1), (len(ode.states), cases.n)))
-    problem = _problem(ode, p, inputs)
+    problem = _problem(ode, params, inputs)
+    given: dict[int, Variations] = {}  # the windows asked for and not yet handed back
+    size = max(n, 1) if window is None else window
+
+    def windows():
+        for start in range(0, max(n, 1), size):
+            chosen = given[start] = Variations(cases(start, min(start + size, n)))
+            p = chosen.record("parameters", params)
+            y0 = initial_state(ode, p, chosen.record("initial", initial))
+            y0 = np.array(np.broadcast_to(y0.reshape(len(ode.states), -1), (len(ode.states), chosen.n)))
+            yield y0, _problem(ode, p, inputs)["params"]
+
     compiled = getattr(settings, "kernel", "numpy") == "compiled"
-    windows = simulate_batches(
-        problem.pop("rhs"),
-        y0,
-        problem.pop("params"),
+    done = simulate_windows(
+        problem["rhs"],
+        windows(),
+        n,
         settings,
         names=ode.columns,
+        events=problem["events"],
+        breakpoints=problem["breakpoints"],
         progress=progress,
         kernel=ode.kernel if compiled else None,
-        window=window,
-        **problem,
     )
-    with contextlib.closing(windows):  # a failed window stops the workers at once
-        for start, batch in windows:
-            batch.raise_failures(lambda i, start=start: f"{cases.label(start + i)} failed")
+    with contextlib.closing(done):  # a failed window stops the workers at once
+        for start, batch in done:
+            chosen = given.pop(start)
+            batch.raise_failures(lambda i, chosen=chosen: f"{chosen.label(i)} failed")
             for name, failure in _failures(ode).items():
                 t, _ = batch.first(name)
                 hit = np.flatnonzero(~np.isnan(t))
                 if hit.size:
                     i = int(hit[0])
-                    raise IntegrationError(f"{cases.label(start + i)}: {failure.format(t=t[i])}")
-            yield start, batch
+                    raise IntegrationError(f"{chosen.label(i)}: {failure.format(t=t[i])}")
+            yield start, batch, chosen.arrays
 
 
 def timeseries(model, case, trajectory: Trajectory) -> dict:
@@ -234,13 +256,15 @@ def run(model, case, progress=None) -> Study:
     from flightsim.studies import ensemble
 
     if case.sweep is not None or case.dispersion is not None:
-        variations = case.variations()
         inputs = getattr(case, "inputs", None)
         nominal = case.parameters, case.initial, case.simulation
-        windows = fly_batches(model, *nominal, variations, inputs, progress)
+        windows = fly_batches(model, *nominal, case.variations, case.n_cases, inputs, progress)
         with contextlib.closing(windows):  # an error while the study takes them stops the workers
-            parts = ((start, batch_results(model, case, batch), batch.stats()) for start, batch in windows)
-            found = ensemble.study(model, case, variations, parts)
+            parts = (
+                (start, varied, batch_results(model, case, batch), batch.stats())
+                for start, batch, varied in windows
+            )
+            found = ensemble.study(model, case, parts)
         found.tables["timeseries.csv"] = timeseries(model, case, fly_case(model, case))
         return found
     trajectory = fly_case(model, case, progress=progress)

@@ -389,7 +389,8 @@ def test_a_batch_handed_back_in_windows_is_the_whole_batch_to_the_last_bit(worke
 
 
 def test_a_failed_case_in_a_later_window_is_named_by_its_place_in_the_whole_batch():
-    # fly_batches raises at the first window with a failed case, naming that case's values.
+    # fly_batches raises at the first window with a failed case, naming that case's values, not
+    # its place in the window.
     glider = models.get("glider")
     cl = np.full(30, 0.9)
     cl[17] = 1.7  # this case's state grows without bound (blows_up): it fails
@@ -399,9 +400,17 @@ def test_a_failed_case_in_a_later_window_is_named_by_its_place_in_the_whole_batc
         return np.where(p.cl > 1.5, 0.5 * y, model.rhs(t, y, p))
 
     odd = dataclasses.replace(glider, ode=dataclasses.replace(glider.ode, rhs=blows_up))
-    windows = flight.fly_batches(odd, P, Y0, SETTINGS, varied, window=8)
-    start, first = next(windows)
-    assert start == 0 and first.n_cases == 8
+    asked = []
+
+    def cases(start, stop):
+        asked.append((start, stop))
+        return {key: v[start:stop] for key, v in varied.items()}
+
+    windows = flight.fly_batches(odd, P, Y0, SETTINGS, cases, cl.size, window=8)
+    start, first, values = next(windows)
+    assert start == 0 and first.n_cases == 8 and list(values) == [("parameters", "cl")]
+    np.testing.assert_array_equal(values[("parameters", "cl")], cl[:8])
     assert next(windows)[0] == 8
+    assert asked[:2] == [(0, 8), (8, 16)]  # each window's values asked for as it is run
     with pytest.raises(IntegrationError, match=r"^the flight with cl = 1.7 failed: .*overflow"):
         next(windows)  # cases 16 to 23: case 17 failed

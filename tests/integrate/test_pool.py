@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from flightsim import models
-from flightsim.integrate import Settings, per_case, pool, simulate_batch
+from flightsim.integrate import Settings, per_case, pool, simulate_batch, take
 from flightsim.integrate.batch import Chunk
 from flightsim.models.glider import equations as glider
 from flightsim.studies import flight
@@ -37,14 +37,17 @@ def test_every_start_method_gives_the_in_process_answer_bit_for_bit(method):
     ends = np.full(y0.shape[1], SETTINGS.t_final)
     stops = ends[:, None]
     done = []
-    windows = [(0, 15), (15, 40)]
-    handed = list(
-        pool.run_chunks(job, y0, params, ends, stops, 2, windows, progress=done.append, method=method)
-    )
-    assert len(handed) == len(windows)
-    for (start, stop), window in zip(windows, handed, strict=True):
-        assert sorted(np.concatenate([cases for cases, _ in window]).tolist()) == list(range(start, stop))
-    parts = [pair for window in handed for pair in window]
+    cuts = [(0, 15), (15, 40)]
+    n = y0.shape[1]
+    windows = [
+        pool.Window(a, y0[:, a:b], take(params, np.arange(a, b), n), ends[a:b], stops[a:b]) for a, b in cuts
+    ]
+    handed = list(pool.run_chunks(job, iter(windows), n, 2, progress=done.append, method=method))
+    assert [window.start for window, _ in handed] == [0, 15]
+    parts = []
+    for (start, stop), (_, window) in zip(cuts, handed, strict=True):
+        assert sorted(np.concatenate([cases for cases, _ in window]).tolist()) == list(range(stop - start))
+        parts += [(start + cases, part) for cases, part in window]
     for cases, part in parts:
         np.testing.assert_array_equal(part.final, alone.final[:, cases])
         np.testing.assert_array_equal(part.nfev, alone.nfev[cases])
@@ -116,26 +119,35 @@ def test_windows_are_handed_back_in_order_once_complete_and_not_before():
     assert list(handed) == [["c", "d", "e"], ["f"]]
 
 
-def test_only_a_few_windows_are_queued_at_a_time_and_an_early_stop_cancels_the_rest():
+def test_only_a_few_windows_are_asked_for_and_queued_at_a_time_and_an_early_stop_cancels_the_rest():
     from concurrent.futures import Future
 
-    plan = [[np.arange(2 * w, 2 * w + 1), np.arange(2 * w + 1, 2 * w + 2)] for w in range(6)]  # 6 windows
-    submitted, cancelled = [], []
+    asked, submitted, cancelled = [], [], []
 
-    def submit(cases):
-        submitted.append(int(cases[0]))
+    def windows():  # 6 windows of 2 cases, one chunk a case
+        for w in range(6):
+            asked.append(w)
+            yield w
+
+    def submit(window, cases):
+        submitted.append(2 * window + int(cases[0]))
         future = Future()
-        future.set_result(f"chunk {int(cases[0])}")
+        future.set_result(f"case {2 * window + int(cases[0])}")
         return future
 
     def first_done(futures):
         return futures[:1]  # one at a time, the oldest first
 
-    handed = pool.stream_windows(plan, submit, first_done, slots=2, cancel=cancelled.extend)
-    assert next(handed) == [(plan[0][0], "chunk 0"), (plan[0][1], "chunk 1")]
-    # Two windows were queued (2 slots, 2 chunks a window); window 2 as window 0 was handed back.
-    assert submitted == [0, 1, 2, 3, 4, 5]
+    def cut(window):
+        return [np.array([0]), np.array([1])]
+
+    handed = pool.stream_windows(windows(), cut, submit, first_done, slots=2, n=12, cancel=cancelled.extend)
+    window, parts = next(handed)
+    assert window == 0 and [r for _, r in parts] == ["case 0", "case 1"]
+    # Two windows were asked for and queued (2 slots, 2 chunks a window); window 2 as window 0
+    # was handed back, and no other.
+    assert asked == [0, 1, 2] and submitted == [0, 1, 2, 3, 4, 5]
     next(handed)
-    assert submitted == [0, 1, 2, 3, 4, 5, 6, 7]
+    assert asked == [0, 1, 2, 3] and submitted == [0, 1, 2, 3, 4, 5, 6, 7]
     handed.close()
     assert len(cancelled) == 4  # windows 2 and 3, still queued, are cancelled
