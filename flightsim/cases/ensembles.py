@@ -23,6 +23,8 @@ MAX_DRAWS = 1_000_000
 """Draws a dispersion may run."""
 DRAW_BLOCK = 4096
 """Draws per block: block ``b`` holds draws ``b * DRAW_BLOCK`` to ``(b + 1) * DRAW_BLOCK - 1``."""
+CHECK_DRAWS = 32 * DRAW_BLOCK
+"""Draws a dispersion's check looks at a time: the check's memory does not grow with ``n``."""
 
 
 @dataclass(frozen=True)
@@ -305,24 +307,20 @@ class FlightCase:
             return
         name = "sweep" if isinstance(block, Sweep) else "dispersion"
         seen: dict[tuple[str, str], str] = {}
-        values = block.grid() if isinstance(block, Sweep) else block.draws()
-        for key, array in values.items():
+        for key, (low, high) in self._ranges().items():
             resolved = self.resolve(key, (name, key))
             if resolved in seen:
                 raise Invalid((name, key), f"is `{seen[resolved]}` again")
             seen[resolved] = key
-            for extreme in (float(array.min()), float(array.max())):
+            for extreme in (low, high):
                 try:
                     self.with_values({resolved: extreme})
                 except Invalid as err:
                     how_many = ""
                     if isinstance(block, Dispersion):
-                        outside = self._outside_bounds(resolved, array)
-                        how_many = (
-                            f" ({outside:,} of {array.size:,} draws; narrow the distribution)"
-                            if outside
-                            else ""
-                        )
+                        outside = sum(self._outside_bounds(resolved, part[key]) for part in self._parts())
+                        if outside:
+                            how_many = f" ({outside:,} of {block.n:,} draws; narrow the distribution)"
                     raise Invalid(
                         (name, key), f"reaches {extreme:g}, but `{err.key}` {err.text}{how_many}"
                     ) from None
@@ -333,6 +331,23 @@ class FlightCase:
         for where, result in wanted:
             if result is not None and result not in known:
                 raise Invalid(where, f"is not a result of a {self.model} batch{suggest(result, known)}")
+
+    def _parts(self):
+        """The sweep's grid, or the dispersion's draws :data:`CHECK_DRAWS` at a time (key to values)."""
+        if self.sweep is not None:
+            yield self.sweep.grid()
+            return
+        for start in range(0, self.dispersion.n, CHECK_DRAWS):
+            yield self.dispersion.draws(start, start + CHECK_DRAWS)
+
+    def _ranges(self) -> dict[str, tuple[float, float]]:
+        """Each varied key's smallest and largest value over every case."""
+        ranges: dict[str, tuple[float, float]] = {}
+        for part in self._parts():
+            for key, values in part.items():
+                low, high = ranges.get(key, (math.inf, -math.inf))
+                ranges[key] = (min(low, float(values.min())), max(high, float(values.max())))
+        return ranges
 
     def _default_results(self) -> tuple[str, ...]:
         """``final_<column>`` of every state: what a batch reports when the model names nothing else."""

@@ -262,3 +262,28 @@ def test_a_million_draws_are_allowed_and_more_are_not():
         {"dispersion": {"n": 1_000_001, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}}},
         r"`dispersion\.n` must be between 1 and 1,000,000, got 1000001",
     )
+
+
+def test_a_dispersions_check_looks_at_its_draws_a_part_at_a_time_with_the_same_verdict(monkeypatch):
+    # The draws' range and the count of draws out of bounds are gathered over parts of
+    # CHECK_DRAWS draws (so the check's memory does not grow with n): the same message as the
+    # check over all draws at once.
+    from flightsim.cases import ensembles
+
+    mapping = {"model": "glider", "dispersion": {"n": 500, "cl": {"dist": "normal", "mean": 0.2, "std": 0.2}}}
+
+    def message():
+        with pytest.raises(CaseError) as caught:
+            case_from_mapping(mapping, "t.yaml")
+        return str(caught.value)
+
+    whole = message()
+    assert "(" in whole and "of 500 draws; narrow the distribution)" in whole
+    draws = ensembles.Dispersion.draws
+    monkeypatch.setattr(ensembles, "CHECK_DRAWS", 64)
+    asked = []
+    monkeypatch.setattr(
+        ensembles.Dispersion, "draws", lambda self, a=0, b=None: asked.append((a, b)) or draws(self, a, b)
+    )
+    assert message() == whole
+    assert asked[:2] == [(0, 64), (64, 128)] and all(b - a == 64 for a, b in asked)
