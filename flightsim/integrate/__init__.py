@@ -4,14 +4,13 @@
 * :func:`simulate_batch` — many cases at once (:mod:`~flightsim.integrate.batch`), through the
   batch RK45 (:mod:`~flightsim.integrate.rk45`) and, for large batches, worker processes
   (:mod:`~flightsim.integrate.pool`); :func:`simulate_windows` takes a batch too large to
-  hold a window of cases at a time and hands it back so (:func:`simulate_batches` from
-  whole arrays);
+  hold a window of cases at a time and hands it back so;
 * the guard that stops a case whose pace cannot reach its end (:mod:`~flightsim.integrate.pace`);
 * the types they take and return (:mod:`~flightsim.integrate.results`), and per-case
   parameters (:mod:`~flightsim.integrate.params`).
 """
 
-from flightsim.integrate.batch import simulate_batch, simulate_batches, simulate_windows
+from flightsim.integrate.batch import simulate_batch, simulate_windows
 from flightsim.integrate.params import per_case, take
 from flightsim.integrate.results import (
     MAX_EVALUATIONS,
@@ -37,7 +36,6 @@ __all__ = [
     "per_case",
     "simulate",
     "simulate_batch",
-    "simulate_batches",
     "simulate_windows",
     "take",
 ]

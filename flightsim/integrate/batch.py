@@ -57,10 +57,10 @@ for the 5,000 at once. Re-measured once the events' roots were found many steps'
 (``rk45.Batch.settle``): 65,536 cases cost 259 to 321 us a case in chunks of 8,192, 254 to 335
 in chunks of 16,384 and 276 to 297 in chunks of 4,096, within the machine's noise of each other."""
 WINDOW_CASES = 131_072
-"""Cases :func:`simulate_batches` hands back at a time: what the caller holds of a large batch's
-results at once (about 20 MB for a model of four states), a few times the workers' chunks so
-that they stay busy, and one row group of a per-case Parquet table
-(:data:`flightsim.output.PARQUET_GROUP_ROWS`)."""
+"""Cases a sweep or dispersion gives :func:`simulate_windows` and takes back at a time: what the
+caller holds of a large batch's inputs and results at once (about 20 MB of results for a model
+of four states), a few times the workers' chunks so that they stay busy, and one row group of
+a per-case Parquet table (:data:`flightsim.output.PARQUET_GROUP_ROWS`)."""
 
 
 def simulate_batch(
@@ -114,66 +114,11 @@ def simulate_batch(
         The end of every case, its events and solver statistics; a case that fails is marked
         failed (status -1) and the others go on.
     """
-    (part,) = (
-        part
-        for _, part in simulate_batches(
-            rhs,
-            y0,
-            params,
-            settings,
-            names=names,
-            events=events,
-            t0=t0,
-            t_final=t_final,
-            breakpoints=breakpoints,
-            workers=workers,
-            progress=progress,
-            kernel=kernel,
-            window=None,
-        )
-    )
-    return part
-
-
-def simulate_batches(
-    rhs: Rhs,
-    y0: np.ndarray,
-    params: object,
-    settings: Settings,
-    *,
-    names: Sequence[str],
-    events: Sequence[Event] = (),
-    t0: float = 0.0,
-    t_final: float | np.ndarray | None = None,
-    breakpoints: Sequence[float] | np.ndarray = (),
-    workers: int | None = None,
-    progress: Progress | None = None,
-    kernel: str | None = None,
-    window: int | None = WINDOW_CASES,
-) -> Iterator[tuple[int, BatchTrajectory]]:
-    """:func:`simulate_batch`, handed back ``window`` consecutive cases at a time, in order
-    (:func:`simulate_windows` of the windows of ``y0`` and ``params``).
-
-    Parameters
-    ----------
-    window : int or None
-        Cases per window (the last may have fewer); None: the whole batch as one window.
-    Other parameters
-        As for :func:`simulate_batch`.
-    """
     y0 = np.asarray(y0, dtype=float)
-    n = y0.shape[-1]
-    size = max(n, 1) if window is None else window
-
-    def windows():
-        for a in range(0, max(n, 1), size):
-            b = min(a + size, n)
-            yield (y0, params) if b - a == n else (y0[:, a:b], take(params, np.arange(a, b), n))
-
-    return simulate_windows(
+    ((_, part),) = simulate_windows(
         rhs,
-        windows(),
-        n,
+        [(y0, params)],
+        y0.shape[-1],
         settings,
         names=names,
         events=events,
@@ -184,6 +129,7 @@ def simulate_batches(
         progress=progress,
         kernel=kernel,
     )
+    return part
 
 
 def simulate_windows(

@@ -177,7 +177,7 @@ class BatchTrajectory:
 
 def combined_stats(windows: Sequence[dict]) -> dict:
     """``summary.json``'s ``solver`` of a batch run in windows, from each window's
-    :meth:`BatchTrajectory.stats` (:func:`flightsim.integrate.simulate_batches`: every window's
+    :meth:`BatchTrajectory.stats` (:func:`flightsim.integrate.simulate_windows`: every window's
     wall time runs from the start of the batch)."""
     total = {key: [w[key] for w in windows] for key in windows[0]}
     return {

@@ -348,26 +348,26 @@ def _same_batches(a, b):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_batch_handed_back_in_windows_is_the_whole_batch_to_the_last_bit(workers):
-    # simulate_batches hands back consecutive windows of cases, in order, each numbering its
-    # cases (and their event hits) from 0; in this process or in worker processes, put back
-    # together they are the batch run whole.
-    from flightsim.integrate import simulate_batches
+    # simulate_windows takes and hands back consecutive windows of cases, in order, each
+    # numbering its cases (and their event hits) from 0; in this process or in worker
+    # processes, put back together they are the batch run whole.
+    from flightsim.integrate import simulate_windows
 
     rng = np.random.default_rng(11)
     cl = rng.uniform(0.3, 1.8, 50)
     y0 = np.repeat(Y0.vector()[:, None], cl.size, axis=1)
     whole = glider_batch(cl, workers=1)
     told = []
+    given = ((y0[:, a : a + 12], per_case(P, cl=cl[a : a + 12])) for a in range(0, 50, 12))
     windows = list(
-        simulate_batches(
+        simulate_windows(
             model.rhs,
-            y0,
-            per_case(P, cl=cl),
+            given,
+            cl.size,
             SETTINGS,
             names=NAMES,
             events=EVENTS,
             workers=workers,
-            window=12,
             progress=told.append,
         )
     )
