@@ -59,19 +59,17 @@ def study(model, case, parts: Iterable[tuple[int, dict, dict[str, np.ndarray], d
         name, numbered = "dispersion.csv", True
         wanted = case.dispersion.results or model.ode.dispersion_results
         pick = lambda columns: tuple(wanted or columns)  # noqa: E731
-    table, kept, drawn, solvers = TableRows(case.n_cases), {}, {}, []
+    n = case.n_cases
+    table, kept, drawn, solvers = TableRows(n), {}, {}, []
     for start, variations, columns, solver in parts:
         varied = inputs(variations)
         stop = start + len(next(iter(columns.values())))
         first = {"draw": np.arange(start, stop)} if numbered else {}
         table.append({**first, **varied, **columns})
-        for key, values in varied.items():
-            drawn.setdefault(key, []).append(values)
-        for result in pick(columns):
-            kept.setdefault(result, []).append(np.array(columns[result]))  # a copy: not the window's arrays
+        for held, values in ((drawn, varied), (kept, {r: columns[r] for r in pick(columns)})):
+            for key, part in values.items():  # into arrays of every case: no window's array is held
+                held.setdefault(key, np.empty(n, dtype=np.asarray(part).dtype))[start:stop] = part
         solvers.append(solver)
-    kept = {result: np.concatenate(values) for result, values in kept.items()}
-    drawn = {key: np.concatenate(values) for key, values in drawn.items()}
     found = (sweep if case.sweep is not None else dispersion)(case, drawn, kept, tuple(kept))
     found.solver = combined_stats(solvers)
     found.tables = {name: table.done()}
