@@ -69,6 +69,9 @@ PARQUET_GROUP_ROWS = 131_072
 """Rows of one Parquet row group."""
 PARQUET_MIN_ROWS = 100_000
 """A per-case table of this many rows or more is written as Parquet when pyarrow is installed."""
+PER_CASE_TABLES = ("sweep.csv", "dispersion.csv")
+"""The tables of one row per case, which may be written as Parquet (a ``timeseries.csv`` stays
+CSV, however long: its format is the SPEC's)."""
 
 
 def _pyarrow():
@@ -82,7 +85,7 @@ def _pyarrow():
 
 def table_name(name: str, rows: int) -> str:
     """The file a table called ``name`` (``dispersion.csv``) of ``rows`` rows is written to."""
-    if name.endswith(".csv") and rows >= PARQUET_MIN_ROWS and _pyarrow() is not None:
+    if name in PER_CASE_TABLES and rows >= PARQUET_MIN_ROWS and _pyarrow() is not None:
         return name[: -len(".csv")] + ".parquet"
     return name
 
@@ -269,7 +272,8 @@ class Outputs:
         self._write_csv_blocks(name, [columns])
 
     def write_table(self, name: str, columns: Mapping[str, Sequence]) -> str:
-        """Write ``columns`` as CSV, or as Parquet if long (:func:`table_name`); returns the file's name.
+        """Write ``columns`` as CSV, or as Parquet if a long per-case table (:func:`table_name`);
+        returns the file's name.
 
         A :class:`SpooledTable` is read back and written a block of rows at a time.
         """

@@ -233,3 +233,17 @@ def test_a_spooled_table_is_written_as_the_table_it_holds(tmp_path, monkeypatch)
     with Outputs(tmp_path / "held") as out:
         out.write_table("t.csv", columns)
     assert (tmp_path / "spooled" / "t.csv").read_bytes() == (tmp_path / "held" / "t.csv").read_bytes()
+
+
+def test_a_long_timeseries_stays_csv_with_pyarrow_installed(tmp_path, monkeypatch):
+    # Only the per-case tables (sweep.csv, dispersion.csv) may become Parquet; a long
+    # timeseries.csv keeps the SPEC's format (it became timeseries.parquet before).
+    pytest.importorskip("pyarrow.parquet")
+    import flightsim
+    from flightsim import output
+
+    monkeypatch.setattr(output, "PARQUET_MIN_ROWS", 100)
+    result = flightsim.glider(cl=0.9)
+    assert len(result.timeseries["t_s"]) > 100
+    written = {p.name for p in result.save(tmp_path / "flight", plots=False)}
+    assert "timeseries.csv" in written and "timeseries.parquet" not in written
