@@ -19,8 +19,10 @@ from flightsim.schema import Invalid, Record, build, convert, describe, param, s
 
 MAX_SWEEP_CASES = 100_000
 """Cases a sweep may run."""
-MAX_DRAWS = 1_000_000
-"""Draws a dispersion may run."""
+MAX_DRAWS = 10_000_000
+"""Draws a dispersion may run: the run's memory grows by about 75 bytes a draw (the drawn values
+and the results it summarises are kept): 10,000,000 draws of a four-state model peaked at 1.0 GB
+(docs/benchmarks.md)."""
 DRAW_BLOCK = 4096
 """Draws per block: block ``b`` holds draws ``b * DRAW_BLOCK`` to ``(b + 1) * DRAW_BLOCK - 1``."""
 CHECK_DRAWS = 32 * DRAW_BLOCK

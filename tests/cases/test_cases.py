@@ -249,18 +249,18 @@ def test_draws_are_keyed_by_block_not_by_n_nor_by_how_they_are_cut():
     assert np.array_equal(whole["h_ft"][2 * DRAW_BLOCK : 3 * DRAW_BLOCK], h)
 
 
-def test_a_million_draws_are_allowed_and_more_are_not():
+def test_ten_million_draws_are_allowed_and_more_are_not():
     case = case_from_mapping(
         {
             "model": "glider",
-            "dispersion": {"n": 1_000_000, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}},
+            "dispersion": {"n": 10_000_000, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}},
         },
         "case.yaml",
     )
-    assert case.dispersion.n == 1_000_000
+    assert case.dispersion.n == 10_000_000
     bad(
-        {"dispersion": {"n": 1_000_001, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}}},
-        r"`dispersion\.n` must be between 1 and 1,000,000, got 1000001",
+        {"dispersion": {"n": 10_000_001, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}}},
+        r"`dispersion\.n` must be between 1 and 10,000,000, got 10000001",
     )
 
 

@@ -65,5 +65,5 @@ def test_check_validates_with_the_keys_run_would_set(cli, tmp_path, no_simulatio
     assert result.exit_code == 2
     assert result.stderr == (
         f"Error: {config}, option --set dispersion.n: "
-        "`dispersion.n` must be between 1 and 1,000,000, got 0.\n"
+        "`dispersion.n` must be between 1 and 10,000,000, got 0.\n"
     )
