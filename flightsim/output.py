@@ -288,16 +288,13 @@ class Outputs:
             self._write_parquet_blocks(chosen, blocks)
         return chosen
 
-    def write_parquet(self, name: str, columns: Mapping[str, Sequence]) -> None:
-        """Write ``columns`` as a Parquet file, one row group of :data:`PARQUET_GROUP_ROWS` rows at a time."""
-        self._write_parquet_blocks(name, [columns])
-
     def _write_csv_blocks(self, name: str, blocks: Iterable[Mapping[str, Sequence]]) -> None:
         with self._stage(name).open("w", encoding="utf-8", newline="") as handle:
             for k, columns in enumerate(blocks):
                 write_csv_to(handle, columns, header=k == 0)
 
     def _write_parquet_blocks(self, name: str, blocks: Iterable[Mapping[str, Sequence]]) -> None:
+        """Write ``blocks`` of rows as one Parquet file, in row groups of :data:`PARQUET_GROUP_ROWS` rows."""
         import pyarrow
 
         path, writer = self._stage(name), None
