@@ -227,6 +227,11 @@ class Inputs(Record):
         """Each control's schedule, by field name (the timeseries column of the control)."""
         return {name: getattr(self, name) for name in self.__dataclass_fields__}
 
+    @property
+    def held(self) -> tuple | None:
+        """Every control's value in field order when each is held constant, else None."""
+        return self._held
+
     def history(self, t: np.ndarray) -> dict[str, np.ndarray]:
         """Each control sampled at the times ``t``, keyed by its name (the timeseries columns)."""
         return {name: np.broadcast_to(s(t), np.shape(t)) for name, s in self.schedules.items()}

@@ -358,7 +358,8 @@ class FlightCase:
         return tuple(f"final_{s.column}" for s in models.get(self.model).ode.states)
 
     def check_kernel(self) -> None:
-        """``simulation.kernel: compiled`` needs a model with a compiled kernel and no inputs."""
+        """``simulation.kernel: compiled`` needs a model with a compiled kernel, and inputs (if
+        the model has any) each held constant."""
         if getattr(self.simulation, "kernel", "numpy") != "compiled":
             return
         from flightsim import models
@@ -367,10 +368,16 @@ class FlightCase:
             raise Invalid(
                 ("simulation", "kernel"), f"is compiled, but the {self.model} model has no compiled kernel"
             )
-        if getattr(self, "inputs", None) is not None:
-            raise Invalid(("simulation", "kernel"), "is compiled, which runs cases without `inputs`")
+        inputs = getattr(self, "inputs", None)
+        if inputs is not None and inputs.held is None:
+            name, schedule = next((n, s) for n, s in inputs.schedules.items() if s.kind != "constant")
+            raise Invalid(
+                ("simulation", "kernel"),
+                f"is compiled, which holds every input constant, but `inputs.{name}` is a "
+                f"{schedule.kind}; fly it with the numpy kernel",
+            )
 
     def check(self) -> None:
         super().check()
+        self.check_kernel()  # first: the checks of the ensembles' cases would repeat its words
         self.check_ensembles()
-        self.check_kernel()

@@ -13,7 +13,8 @@ numpy path stays the default.
 
 A model takes part by naming, in its ``Ode.kernel``, a module of scalar functions numba can
 compile (``rhs(t, y, p, dydt)``, ``events(t, y, p, g)`` and ``EVENTS``, the names of the events
-in order; ``p`` is the case's parameters as floats in the order of its record's fields); they
+in order; ``p`` is the case's parameters as floats in the order of its record's fields, then
+its controls' held values, for a model with inputs, in the order of theirs); they
 allocate no arrays, since the step loop that inlines them is compiled without numba's reference
 counts (:func:`flightsim.integrate._kernel.steps`). numba is imported the first time a kernel
 is used; its compilation is cached on disk (``cache=True``), keyed by the model's module and the
@@ -127,15 +128,24 @@ def _fma(numba):
 
 
 def parameter_matrix(params, n_cases: int) -> np.ndarray:
-    """``params`` (a record of floats, each a number or one per case) as ``(n_cases, n_fields)``."""
+    """``params`` as ``(n_cases, n_fields)``: a record of floats (each a number or one per case),
+    or ``(record, inputs)`` as a model with controls is run, the controls' values after the
+    record's fields; the kernel takes controls only held constant (``inputs.held``).
+    """
     import dataclasses
 
+    record, inputs = params if isinstance(params, tuple) else (params, None)
     columns = []
-    for field in dataclasses.fields(params):
-        value = getattr(params, field.name)
+    for field in dataclasses.fields(record):
+        value = getattr(record, field.name)
         if isinstance(value, bool) or not isinstance(value, float | int | np.ndarray):
             raise TypeError(f"parameter `{field.name}` is not a number: the compiled kernel takes floats")
-        columns.append(np.broadcast_to(np.asarray(value, dtype=float), (n_cases,)))
+        columns.append(value)
+    if inputs is not None:
+        if getattr(inputs, "held", None) is None:
+            raise ValueError("the compiled kernel holds every input constant; use the numpy kernel")
+        columns.extend(inputs.held)
+    columns = [np.broadcast_to(np.asarray(value, dtype=float), (n_cases,)) for value in columns]
     return np.ascontiguousarray(np.stack(columns, axis=1)) if columns else np.zeros((n_cases, 0))
 
 

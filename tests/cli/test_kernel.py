@@ -13,7 +13,10 @@ import json
 import numpy as np
 import pytest
 
+from tests.conftest import ROOT
+
 COMPILED = "simulation.kernel=compiled"
+DOUBLET = ROOT / "configs" / "b727_rudder_doublet.yaml"
 
 
 def results(tmp_path, name):
@@ -73,13 +76,60 @@ def test_without_numba_the_compiled_kernel_is_refused_with_the_install_command(c
             ("glider", "--set", "simulation.method=RK23", "--set", COMPILED),
             "is compiled, which runs RK45 only, but `simulation.method` is RK23",
         ),
-        (("b727", "--set", COMPILED), "is compiled, but the b727 model has no compiled kernel"),
+        (
+            ("b727", "--config", DOUBLET, "--set", COMPILED),
+            "is compiled, which holds every input constant, but `inputs.rudder_rad` is a doublet; "
+            "fly it with the numpy kernel",
+        ),
+        (
+            (
+                "b727",
+                "--config",
+                DOUBLET,
+                "--set",
+                "dispersion={n: 50, beta_rad: {dist: normal, mean: 0, std: 0.01}}",
+                "--set",
+                COMPILED,
+            ),
+            "option --set simulation.kernel: `simulation.kernel` is compiled, which holds every input",
+        ),
         (("glider", "--set", "simulation.kernel=numba"), "must be one of 'numpy', 'compiled'"),
     ],
-    ids=["method", "model", "value"],
+    ids=["method", "scheduled-inputs", "scheduled-inputs-dispersion", "value"],
 )
 def test_a_kernel_that_cannot_run_exits_2_naming_the_key(cli, tmp_path, args, why):
     result = cli(*args)
     assert result.exit_code == 2
     assert "simulation.kernel" in result.stderr and why in result.stderr, result.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_model_without_a_compiled_kernel_refuses_it(cli, tmp_path, monkeypatch):
+    import dataclasses
+
+    from flightsim import models
+
+    b727 = models.get("b727")
+    without = dataclasses.replace(b727, ode=dataclasses.replace(b727.ode, kernel=None))
+    monkeypatch.setitem(models._registered, "b727", without)
+    result = cli("b727", "--set", COMPILED)
+    assert result.exit_code == 2
+    assert result.stderr.strip() == (
+        "Error: option --set simulation.kernel: `simulation.kernel` is compiled, but the b727 model "
+        "has no compiled kernel."
+    )
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_b727_dispersion_through_the_kernel_passes_its_checks_with_the_numpy_answer(cli, tmp_path):
+    pytest.importorskip("numba", reason='the compiled kernel needs numba: pip install "flightsim[fast]"')
+    config = ROOT / "configs" / "b727_beta_dispersion.yaml"
+    assert cli("b727", "--config", config, "--no-plots", "--out", "out/numpy").exit_code == 0
+    result = cli("b727", "--config", config, "--no-plots", "--out", "out/compiled", "--set", COMPILED)
+    assert result.exit_code == 0, result.output  # the file's own `expect:` checks
+    ours, theirs = results(tmp_path, "compiled"), results(tmp_path, "numpy")
+    assert ours["case"]["simulation"]["kernel"] == "compiled"
+    assert ours["results"]["percentiles"].keys() == theirs["results"]["percentiles"].keys()
+    for name, values in theirs["results"]["percentiles"].items():
+        for key, value in values.items():  # atol: the runs' 1e-8 on a heading of 0.4 rad
+            assert ours["results"]["percentiles"][name][key] == pytest.approx(value, rel=1e-8, abs=1e-7)

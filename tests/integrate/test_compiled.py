@@ -23,7 +23,9 @@ from scipy.integrate import solve_ivp
 
 from flightsim import models
 from flightsim.integrate import Event, Settings, per_case, simulate_batch
+from flightsim.models.b727 import equations as b727
 from flightsim.models.glider import equations as glider
+from flightsim.schedules import Constant
 from flightsim.studies import flight
 from tests.conftest import ROOT
 
@@ -32,6 +34,7 @@ numba = pytest.importorskip("numba", reason='the compiled kernel needs numba: pi
 from flightsim.integrate import compiled  # noqa: E402  (after the skip: it is numba's)
 
 GLIDER = "flightsim.models.glider.kernel"
+B727 = "flightsim.models.b727.kernel"
 OSCILLATOR = "tests.integrate.kernel_models"
 SETTINGS = Settings(3600.0, 0.1, rtol=1e-8, atol=1e-8)
 
@@ -88,6 +91,47 @@ def test_glider_steps_hold_for_other_starts_and_tolerances(h_ft, vx_ftps, rtol):
     y0 = np.array([vx_ftps, 0.0, h_ft, 0.0])
     settings = dataclasses.replace(SETTINGS, rtol=rtol, atol=rtol)
     assert_same_steps(GLIDER, glider.rhs, glider_events(), y0, glider.GliderParams(), settings)
+
+
+def b727_case(seed):
+    """A B727 case from a random perturbed trim, its four controls held at random values."""
+    rng = np.random.default_rng(seed)
+    y0 = b727.B727Initial(
+        beta_rad=rng.normal(0.1, 0.02), phi_rad=rng.uniform(-0.05, 0.05), p_radps=rng.normal(0.0, 0.01)
+    ).vector(b727.B727Params())
+    held = dict(
+        zip(("elevator_rad", "throttle", "aileron_rad", "rudder_rad"), rng.normal(0, 0.002, 4), strict=True)
+    )
+    inputs = b727.B727Inputs(**{name: Constant(value=float(v)) for name, v in held.items()})
+    return y0, (b727.B727Params(), inputs)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_every_b727_case_takes_the_steps_of_its_own_solve_ivp_run(seed):
+    # Twelve states, trigonometry and held controls (the parameters' record, then the controls).
+    y0, p = b727_case(seed)
+    events = flight.events(models.get("b727").ode, inputs=True)
+    settings = Settings(300.0, 0.1, rtol=1e-8, atol=1e-8)
+    assert_same_steps(B727, flight.WithInputs(b727.rhs), events, y0, p, settings)
+
+
+def test_a_b727_dispersion_through_the_kernel_agrees_with_the_numpy_batch():
+    ode = models.get("b727").ode
+    rng = np.random.default_rng(5)
+    n = 200
+    y0 = np.repeat(b727.B727Initial().vector(b727.B727Params())[:, None], n, axis=1)
+    y0[b727.BETA], y0[b727.PHI] = rng.normal(0.1, 0.02, n), rng.uniform(-0.05, 0.05, n)
+    params = (b727.B727Params(), b727.B727Inputs(aileron_rad=Constant(value=0.001)))
+    settings = Settings(300.0, 0.1, rtol=1e-8, atol=1e-8)
+    options = dict(names=ode.columns, events=flight.events(ode, inputs=True), workers=1)
+    rhs = flight.WithInputs(b727.rhs)
+    ours = simulate_batch(rhs, y0, params, settings, kernel=B727, **options)
+    numpy_batch = simulate_batch(rhs, y0, params, settings, **options)
+    np.testing.assert_array_equal(ours.status, numpy_batch.status)
+    # Both within the tolerances of each case's solve_ivp run (atol 1e-8 on rates of 1e-4 rad/s);
+    # the aileron held at 1 mrad moves every final state by at least 6e-6.
+    np.testing.assert_allclose(ours.final, numpy_batch.final, rtol=1e-8, atol=5e-7)
+    assert np.abs(ours.n_steps - numpy_batch.n_steps).max() <= 1
 
 
 @dataclasses.dataclass(frozen=True)

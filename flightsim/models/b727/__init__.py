@@ -78,5 +78,6 @@ MODEL = Model(
         sweep_result="final_y_ft",
         dispersion_results=("final_x_ft", "final_y_ft", "final_h_ft", "final_psi_rad"),
         result_paths=study.result_paths,
+        kernel="flightsim.models.b727.kernel",
     ),
 )
