@@ -123,14 +123,14 @@ def b727_loop(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
     return np.array(finals).T
 
 
-def b727_batch(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
+def b727_batch(alpha: np.ndarray, beta: np.ndarray, kernel: str = "numpy") -> np.ndarray:
+    from flightsim.cases import Simulation
     from flightsim.models.b727 import equations as b727
     from flightsim.models.b727 import study as sixdof
 
     varied = {("initial", "alpha_rad"): alpha, ("initial", "beta_rad"): beta}
-    batch = sixdof.fly_batch(
-        b727.B727Params(), b727.B727Initial(), b727.B727Inputs(), Settings(1500.0, 0.1, TOL, TOL), varied
-    )
+    settings = Simulation(t_final=1500.0, output_step=0.1, rtol=TOL, atol=TOL, kernel=kernel)
+    batch = sixdof.fly_batch(b727.B727Params(), b727.B727Initial(), b727.B727Inputs(), settings, varied)
     return batch.final
 
 

@@ -14,6 +14,11 @@
    kernel and with numpy, median of 3 after a warm-up run (which fills numba's cache), against
    the same loop. Target: >= 200x.
 
+4. The B727: ``bench_batch``'s 1,000 cases of case (b) (alpha0 and beta0 drawn, 1500 s each,
+   held controls) in one process, CPU time per case, the kernel against the numpy batch, and
+   both against ``bench_batch``'s loop of ``solve_ivp`` calls (timed on 50 cases). Reported;
+   every final position must agree with the loop's within 0.01 ft.
+
 Every touchdown range must agree with the loop's within 0.01 ft. The loop is timed first and
 the ratios are taken in the same run, so they hold on a loaded machine better than the times.
 Run from the repository root: ``python -m benchmarks.bench_kernel``; about 2 minutes on 2 cores;
@@ -85,6 +90,28 @@ def compared_with_the_peer(verdicts: Verdicts) -> None:
     verdicts.at_most("compiled kernel / compiled peer, CPU per case", ours_cpu / peer_cpu, 1.5)
 
 
+def b727_compared(verdicts: Verdicts, looped: int = 50) -> None:
+    rng = np.random.default_rng(727)  # bench_batch's draws
+    alpha, beta = rng.normal(0.0, 0.02, 1_000), rng.normal(0.1, 0.02, 1_000)
+    started = time.process_time()
+    loop_final = bench_batch.b727_loop(alpha[:looped], beta[:looped])
+    loop_cpu = (time.process_time() - started) / looped
+    cpu = {}
+    for kernel in ("compiled", "numpy"):
+        bench_batch.b727_batch(alpha[:2], beta[:2], kernel)  # warm-up (numba's cache)
+        started = time.process_time()
+        final = bench_batch.b727_batch(alpha, beta, kernel)
+        cpu[kernel] = (time.process_time() - started) / alpha.size
+        worst = float(np.max(np.abs(final[9:, :looped] - loop_final[9:])))  # x, y, h
+        print(
+            f"B727, 1,000 cases of 1500 s, {kernel}: {cpu[kernel] * 1e6:.0f} us of CPU a case, "
+            f"{loop_cpu / cpu[kernel]:.0f}x the loop ({loop_cpu * 1e3:.1f} ms a case); "
+            f"positions within {worst:.1e} ft"
+        )
+        verdicts.at_most(f"B727 {kernel} batch vs loop final position difference", worst, 0.01, " ft")
+    print(f"  B727 compiled / numpy, CPU per case: {cpu['compiled'] / cpu['numpy']:.2f}x")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loop-cases", type=int, default=500, help="cases the solve_ivp loop is timed on")
@@ -127,6 +154,7 @@ def main() -> None:
         verdicts.at_least(f"loop / whole --sweep-cl process, {kernel}", loop_s / process_s, 200.0)
 
     compared_with_the_peer(verdicts)
+    b727_compared(verdicts)
     verdicts.finish()
 
 
