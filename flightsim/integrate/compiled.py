@@ -18,17 +18,19 @@ its controls' held values, for a model with inputs, in the order of theirs); the
 allocate no arrays, since the step loop that inlines them is compiled without numba's reference
 counts (:func:`flightsim.integrate._kernel.steps`). numba is imported the first time a kernel
 is used; its compilation is cached on disk (``cache=True``), keyed by the model's module and the
-hash of its source, so a second run pays no compile time.
+hash of its source, so a second run pays no compile time (in :func:`cache_dir`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib
 import importlib.util
 import inspect
 import math
+import os
 import time
 import types
 
@@ -73,6 +75,39 @@ def kernel(module: str):
     model = importlib.import_module(module)
     source = inspect.getsource(model).encode()
     tag = module.replace(".", "_") + "_" + hashlib.sha256(source).hexdigest()[:16]
+    with _cached_in(cache_dir(), numba):
+        return _compiled(numba, model, tag)
+
+
+def cache_dir() -> str:
+    """Where the kernels' machine code is cached: ``$XDG_CACHE_HOME/flightsim/numba`` (by
+    default ``~/.cache/flightsim/numba``), unless numba's own ``NUMBA_CACHE_DIR`` is set.
+
+    Not numba's default, the ``__pycache__`` beside the source: in an installed package those
+    files outlive ``pip uninstall``, and the folder they keep in ``site-packages`` then hides a
+    later editable install of flightsim (an empty namespace package).
+    """
+    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(home, "flightsim", "numba")
+
+
+@contextlib.contextmanager
+def _cached_in(folder: str, numba):
+    """numba's cache folder for the functions decorated inside (numba picks it as it decorates
+    them): ``folder``, unless the user named one (``NUMBA_CACHE_DIR``). An unwritable folder
+    makes numba fall back to its default."""
+    config = numba.core.config
+    if config.CACHE_DIR:
+        yield
+        return
+    config.CACHE_DIR = folder
+    try:
+        yield
+    finally:
+        config.CACHE_DIR = ""
+
+
+def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
     space = dict(vars(_kernel))
     space["fma"] = _fma(numba)
     # Calls between compiled functions cost (reference counts): the small ones are inlined, and

@@ -243,6 +243,30 @@ def test_the_second_process_loads_the_compiled_kernel_from_the_cache():
     assert (hits, misses) == (1, 0)
 
 
+@pytest.mark.parametrize("numba_cache_dir", [False, True])
+def test_the_machine_code_is_cached_in_the_users_cache_not_beside_the_package(tmp_path, numba_cache_dir):
+    # numba's default, __pycache__ beside the source, outlives `pip uninstall` in site-packages
+    # and then hides an editable install; numba's own NUMBA_CACHE_DIR still wins.
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "xdg")}
+    env.pop("NUMBA_CACHE_DIR", None)
+    if numba_cache_dir:
+        env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba")
+    script = (
+        "from flightsim.integrate import compiled\n"
+        "import numba.core.config\n"
+        "k = compiled.kernel('tests.integrate.kernel_blowup')\n"  # decorated: no compilation yet
+        "print(k.cases._cache.cache_path)\n"
+        "print(repr(numba.core.config.CACHE_DIR))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, env=env, check=True
+    )
+    path, left = out.stdout.splitlines()[-2:]
+    expected = tmp_path / "numba" if numba_cache_dir else tmp_path / "xdg" / "flightsim" / "numba"
+    assert path.startswith(str(expected) + os.sep)
+    assert left == repr(str(expected) if numba_cache_dir else "")  # the user's own numba left as it was
+
+
 def test_forked_workers_inherit_the_kernel_the_parent_loaded():
     # numba's cache log (NUMBA_DEBUG_CACHE) names every load: the parent loads the kernel once
     # before forking its two workers, which then load nothing (each would cost ~0.45 s).
