@@ -7,6 +7,7 @@ file descriptors 3 and 4), so no websocket client and no Python dependency are n
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import json
 import os
@@ -69,10 +70,17 @@ class Browser:
         return high
 
     def __exit__(self, *exc) -> None:
+        # Closed as a user closes it: killed, Chromium left its profile's files behind and a
+        # singleton folder in /tmp (org.chromium.Chromium.*) for every run of the suite.
+        with contextlib.suppress(OSError, RuntimeError, TimeoutError):  # it answers by closing the pipe
+            self.send("Browser.close")
+        try:
+            self.process.wait(timeout=self.timeout_s)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
         os.close(self.to_child)
         os.close(self.from_child)
-        self.process.kill()
-        self.process.wait()
         shutil.rmtree(self.profile, ignore_errors=True)
 
     def send(self, method: str, session: str | None = None, **params) -> dict:
