@@ -14,8 +14,10 @@ import math
 import os
 import shutil
 import signal
+import socket
 import tempfile
 import threading
+import time
 import weakref
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
@@ -116,6 +118,49 @@ class TableRows:
         return {name: np.concatenate([np.asarray(b[name]) for b in self.blocks]) for name in names}
 
 
+SPOOL_PREFIX = "flightsim-table-"
+STALE_SPOOL_S = 3600.0
+"""A spool folder untouched this long whose process is gone is removed by the next spool."""
+
+
+def spool_folder() -> Path:
+    """A new folder for a :class:`SpooledTable` under ``TMPDIR``, named for this machine and
+    process (``flightsim-table-<host>-<pid>-*``).
+
+    A run killed by SIGKILL cannot delete its folder (hundreds of MB for millions of draws), so
+    the next one removes the folders of this machine's processes that are gone, if untouched for
+    :data:`STALE_SPOOL_S` (a live run appends a window at least every few minutes; the hour
+    spares a run in another PID namespace that shares the folder and the host name).
+    """
+    tag = f"{SPOOL_PREFIX}{''.join(c if c.isalnum() else '_' for c in socket.gethostname())}-"
+    root = Path(tempfile.gettempdir())
+    if os.name == "posix":  # os.kill(pid, 0) asks whether pid lives only there
+        for old in root.glob(f"{tag}*-*"):
+            pid = old.name[len(tag) :].split("-", 1)[0]
+            if pid.isdigit() and not _alive(int(pid)) and _untouched(old, STALE_SPOOL_S):
+                shutil.rmtree(old, ignore_errors=True)
+    return Path(tempfile.mkdtemp(prefix=f"{tag}{os.getpid()}-", dir=root))
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # PermissionError: another user's
+        return True
+    return True
+
+
+def _untouched(folder: Path, seconds: float) -> bool:
+    """Whether nothing in ``folder`` (nor the folder) has changed for ``seconds``."""
+    try:
+        newest = max([folder.stat().st_mtime, *(f.stat().st_mtime for f in folder.iterdir())])
+    except OSError:
+        return False
+    return time.time() - newest > seconds
+
+
 class SpooledTable(Mapping):
     """A table kept in a temporary folder, one file of raw values per column, appended a block of
     rows at a time; deleted with this object.
@@ -126,7 +171,7 @@ class SpooledTable(Mapping):
     """
 
     def __init__(self):
-        self.folder = Path(tempfile.mkdtemp(prefix="flightsim-table-"))
+        self.folder = spool_folder()
         self._finalizer = weakref.finalize(self, shutil.rmtree, self.folder, ignore_errors=True)
         self.dtypes: dict[str, np.dtype] = {}
         self.rows = 0

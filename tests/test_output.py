@@ -247,3 +247,41 @@ def test_a_long_timeseries_stays_csv_with_pyarrow_installed(tmp_path, monkeypatc
     assert len(result.timeseries["t_s"]) > 100
     written = {p.name for p in result.save(tmp_path / "flight", plots=False)}
     assert "timeseries.csv" in written and "timeseries.parquet" not in written
+
+
+def test_a_new_spool_removes_the_old_ones_of_processes_that_are_gone(tmp_path, monkeypatch):
+    # SIGKILL gives a run no chance to delete its spool: the next run does, once it is an hour
+    # old, and only for this machine's processes that are gone.
+    import os
+    import subprocess
+    import sys
+    import time
+
+    from flightsim import output
+
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    monkeypatch.setattr(output.tempfile, "tempdir", None)  # read TMPDIR again
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True)
+    dead_pid = int(gone.stdout)
+    mine = output.spool_folder()  # this process's: the name's pattern
+    host = mine.name[len(output.SPOOL_PREFIX) :].rsplit("-", 2)[0]
+    assert mine.name.startswith(f"{output.SPOOL_PREFIX}{host}-{os.getpid()}-")
+    hour_ago = time.time() - output.STALE_SPOOL_S - 60
+
+    def spool(name: str, old: bool = True):
+        folder = tmp_path / name
+        folder.mkdir()
+        (folder / "0").write_bytes(b"\0" * 8)
+        if old:
+            for path in (folder / "0", folder):
+                os.utime(path, (hour_ago, hour_ago))
+        return folder
+
+    stale = spool(f"{output.SPOOL_PREFIX}{host}-{dead_pid}-abc")
+    recent = spool(f"{output.SPOOL_PREFIX}{host}-{dead_pid}-def", old=False)  # maybe a run elsewhere
+    live = spool(f"{output.SPOOL_PREFIX}{host}-{os.getpid()}-ghi")
+    other_host = spool(f"{output.SPOOL_PREFIX}elsewhere{host}-{dead_pid}-jkl")
+    table = output.SpooledTable()
+    assert table.folder.parent == tmp_path
+    assert not stale.exists()
+    assert recent.exists() and live.exists() and other_host.exists() and mine.exists()
