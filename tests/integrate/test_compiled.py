@@ -302,3 +302,21 @@ def test_the_step_loop_skips_reference_counts_only_where_numba_has_the_option(mo
     assert compiled._without_counts() == {"_nrt": False}  # this numba has it
     monkeypatch.setitem(sys.modules, "numba.core.cpu", types.SimpleNamespace(CPUTargetOptions=object))
     assert compiled._without_counts() == {}
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "compiled"])
+def test_a_b727_batch_that_pitches_to_the_singularity_stops_naming_the_case(kernel):
+    # The terminal event that marks a failure (equations.euler_singularity) ends the batch as
+    # the numpy batch ends it, naming the first case and its time.
+    from flightsim.cases import Simulation
+    from flightsim.errors import IntegrationError
+    from flightsim.models.b727 import study as sixdof
+
+    settings = Simulation(t_final=20.0, output_step=0.1, rtol=1e-8, atol=1e-8, kernel=kernel)
+    initial = b727.B727Initial(theta_rad=1.0)
+    varied = {("initial", "q_radps"): np.array([0.0, 3.0, 0.5])}  # the second pitches up
+    with pytest.raises(
+        IntegrationError,
+        match=r"^the flight with q_radps = 3: the pitch angle reached 89 deg at t = 0\.19\d* s",
+    ):
+        sixdof.fly_batch(b727.B727Params(), initial, b727.B727Inputs(), settings, varied)
