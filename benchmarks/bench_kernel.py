@@ -57,9 +57,10 @@ def kernel_cpu(cl: np.ndarray) -> tuple[float, np.ndarray]:
     p = compiled.parameter_matrix(per_case(model.GliderParams(), cl=cl), cl.size)
     y0 = np.ascontiguousarray(np.repeat(bench_scale.Y0[None], cl.size, axis=0))
     args = (0.0, np.full(cl.size, 3600.0), 1e-8, 1e-8, np.inf, np.array([1.0, -1.0]), np.array([False, True]))
-    kernel.cases(y0[:2], p[:2], *args[:1], args[1][:2], *args[2:], 5_000_000)  # load the cache
+    budget = np.full(cl.size, 5_000_000)  # evaluations a case may take
+    kernel.cases(y0[:2], p[:2], *args[:1], args[1][:2], *args[2:], budget[:2])  # load the cache
     started = time.process_time()
-    *_, hits, count = kernel.cases(y0, p, *args, 5_000_000)
+    *_, hits, count = kernel.cases(y0, p, *args, budget)
     cpu = (time.process_time() - started) / cl.size
     down = hits[:count][hits[:count, 1] == 1]
     x = np.full(cl.size, np.nan)

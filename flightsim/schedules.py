@@ -35,6 +35,8 @@ class Schedule(Record):
     """Base of the schedule kinds: ``schedule(t)`` and ``switching_times()``."""
 
     kind: ClassVar[str]
+    steady = True  # not annotated: a class attribute, not a field of the record
+    """Constant between its switching times (a table is not: it ramps between its points)."""
 
     def __call__(self, t):
         """The input at time(s) ``t`` (a float or an array of any shape; same shape back)."""
@@ -156,6 +158,7 @@ class Table(Schedule):
     """Linear interpolation between ``(t, value)`` points, held at the end values outside them."""
 
     kind: ClassVar[str] = "table"
+    steady = False
     points: tuple[tuple[float, ...], ...] = param(doc="[[t, value], ...], t strictly increasing, in s")
 
     def check(self) -> None:
@@ -228,9 +231,21 @@ class Inputs(Record):
         return {name: getattr(self, name) for name in self.__dataclass_fields__}
 
     @property
-    def held(self) -> tuple | None:
-        """Every control's value in field order when each is held constant, else None."""
-        return self._held
+    def steady(self) -> bool:
+        """Whether every control is constant between the switching times (none is a table)."""
+        return all(s.steady for s in self.schedules.values())
+
+    def held_from(self, t: float) -> tuple[float, ...]:
+        """Every control's value from ``t`` until the next switching time, in field order.
+
+        Raises
+        ------
+        ValueError
+            A control is not constant between its switching times (:attr:`steady`).
+        """
+        if not self.steady:
+            raise ValueError("a control ramps between its switching times (a table)")
+        return tuple(float(value) for value in self(float(t)))
 
     def history(self, t: np.ndarray) -> dict[str, np.ndarray]:
         """Each control sampled at the times ``t``, keyed by its name (the timeseries columns)."""

@@ -359,7 +359,7 @@ class FlightCase:
 
     def check_kernel(self) -> None:
         """``simulation.kernel: compiled`` needs a model with a compiled kernel, and inputs (if
-        the model has any) each held constant."""
+        the model has any) constant between their switching times: no table."""
         if getattr(self.simulation, "kernel", "numpy") != "compiled":
             return
         from flightsim import models
@@ -369,12 +369,12 @@ class FlightCase:
                 ("simulation", "kernel"), f"is compiled, but the {self.model} model has no compiled kernel"
             )
         inputs = getattr(self, "inputs", None)
-        if inputs is not None and inputs.held is None:
-            name, schedule = next((n, s) for n, s in inputs.schedules.items() if s.kind != "constant")
+        if inputs is not None and not inputs.steady:
+            name = next(n for n, s in inputs.schedules.items() if not s.steady)
             raise Invalid(
                 ("simulation", "kernel"),
-                f"is compiled, which holds every input constant, but `inputs.{name}` is a "
-                f"{schedule.kind}; fly it with the numpy kernel",
+                f"is compiled, which holds each input constant between its switching times, but "
+                f"`inputs.{name}` is a table (it ramps between its points); fly it with the numpy kernel",
             )
 
     def check(self) -> None:

@@ -457,7 +457,8 @@ def run_cases(y0, p, t0, ends, rtol, atol, max_step, direction, terminal, budget
     """:func:`fly` for every row of ``y0`` (states) and ``p`` (parameters), ends ``ends``.
 
     Returns per-case ``status, code, t_end, final (n, n_states), nfev, n_steps`` and the hits
-    (rows ``case, event, t, y...``) with their count.
+    (rows ``case, event, t, y...``) with their count. ``budget`` holds each case's evaluations
+    left.
     """
     n, n_states = y0.shape
     status, code = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
@@ -477,7 +478,7 @@ def run_cases(y0, p, t0, ends, rtol, atol, max_step, direction, terminal, budget
             max_step,
             direction,
             terminal,
-            budget,
+            budget[i],
             final[i],
             times,
             hits,

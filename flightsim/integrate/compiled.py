@@ -13,8 +13,9 @@ numpy path stays the default.
 
 A model takes part by naming, in its ``Ode.kernel``, a module of scalar functions numba can
 compile (``rhs(t, y, p, dydt)``, ``events(t, y, p, g)`` and ``EVENTS``, the names of the events
-in order; ``p`` is the case's parameters as floats in the order of its record's fields, then
-its controls' held values, for a model with inputs, in the order of theirs); they
+in order; ``p`` is the case's parameters as floats in the order of its record's fields, then,
+for a model with inputs, its controls' values on the stretch being flown in the order of
+theirs: a case runs stretch by stretch between the inputs' switching times, see :func:`run`); they
 allocate no arrays, since the step loop that inlines them is compiled without numba's reference
 counts (:func:`flightsim.integrate._kernel.steps`). numba is imported the first time a kernel
 is used; its compilation is cached on disk (``cache=True``), keyed by the model's module and the
@@ -162,10 +163,10 @@ def _fma(numba):
     return fma
 
 
-def parameter_matrix(params, n_cases: int) -> np.ndarray:
+def parameter_matrix(params, n_cases: int, t: float = 0.0) -> np.ndarray:
     """``params`` as ``(n_cases, n_fields)``: a record of floats (each a number or one per case),
-    or ``(record, inputs)`` as a model with controls is run, the controls' values after the
-    record's fields; the kernel takes controls only held constant (``inputs.held``).
+    or ``(record, inputs)`` as a model with controls is run, the controls' values from time
+    ``t`` to their next switching time after the record's fields (``inputs.held_from``).
     """
     import dataclasses
 
@@ -177,16 +178,12 @@ def parameter_matrix(params, n_cases: int) -> np.ndarray:
             raise TypeError(f"parameter `{field.name}` is not a number: the compiled kernel takes floats")
         columns.append(value)
     if inputs is not None:
-        if getattr(inputs, "held", None) is None:
-            raise ValueError("the compiled kernel holds every input constant; use the numpy kernel")
-        columns.extend(inputs.held)
+        columns.extend(inputs.held_from(t))
     columns = [np.broadcast_to(np.asarray(value, dtype=float), (n_cases,)) for value in columns]
     return np.ascontiguousarray(np.stack(columns, axis=1)) if columns else np.zeros((n_cases, 0))
 
 
-def _prepare(module: str, events, stops: np.ndarray, ends: np.ndarray):
-    if (stops[:, :-1] < ends[:, None]).any():
-        raise ValueError("the compiled kernel does not restart at switching times; use the numpy kernel")
+def _prepare(module: str, events):
     compiled = kernel(module)
     names = tuple(e.name for e in events)
     if compiled.events != names:
@@ -203,68 +200,96 @@ def load(module: str, events) -> None:
     the cache again (about 0.45 s a worker on the 2-core development machine, 2026-12-16). The
     arguments have the types :func:`run` passes, so that the one signature serves both.
     """
-    compiled, direction, terminal = _prepare(module, events, np.zeros((0, 1)), np.zeros(0))
-    none = np.zeros((0, 1))
-    compiled.cases(none, none, 0.0, np.zeros(0), 1.0, 1.0, math.inf, direction, terminal, MAX_EVALUATIONS)
+    compiled, direction, terminal = _prepare(module, events)
+    none, budget = np.zeros((0, 1)), np.zeros(0, dtype=np.int64)
+    compiled.cases(none, none, 0.0, np.zeros(0), 1.0, 1.0, math.inf, direction, terminal, budget)
 
 
 def run(module: str, y0, params, settings, events, t0: float, stops, ends, progress=None) -> Outcomes:
     """The cases of a batch through the compiled kernel of ``module``, as the batch's Outcomes.
 
-    Arguments as :func:`flightsim.integrate.batch._rk45` takes them; ``stops`` may hold no
-    switching time before a case's end (inputs restart the solver: the numpy path does that).
+    Arguments as :func:`flightsim.integrate.batch._rk45` takes them. A case runs stretch by
+    stretch between its switching times (``stops``), each a fresh start of the solver as the
+    single flight's ``solve_ivp`` restarts, with the controls' values of that stretch
+    (:func:`parameter_matrix`): the inputs must be constant between switching times.
     """
-    compiled, direction, terminal = _prepare(module, events, stops, ends)
+    compiled, direction, terminal = _prepare(module, events)
     n_states, n = y0.shape
-    p = parameter_matrix(params, n)
     y = np.ascontiguousarray(y0.T)
-    ends = np.array(ends, dtype=float)  # writable and contiguous: one compiled signature (load)
     out = Outcomes(n_states, n, events)
-    rtol, atol, max_step = float(settings.rtol), float(settings.atol), float(settings.max_step or math.inf)
+    starts = np.concatenate([np.full((n, 1), float(t0)), stops[:, :-1]], axis=1)
+    running = np.ones(n, dtype=bool)
+    work = np.sum(stops[:, -1] - t0) or 1.0
+    done = 0.0
     limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
     deadline = time.perf_counter() + limit
-    for start in range(0, n, BLOCK):
-        part = slice(start, min(start + BLOCK, n))
-        if time.perf_counter() > deadline:
-            for i in range(start, n):
-                out.status[i] = -1
-                out.messages[i] = (
-                    f"the integration failed at t = {t0:.6g} s: ran longer than {limit:g} s of wall "
-                    "time (simulation.max_wall_time_s)."
+    for k in range(stops.shape[1]):
+        stretch = running & (starts[:, k] < stops[:, k])
+        for start in np.unique(starts[stretch, k]):
+            cases = np.flatnonzero(stretch & (starts[:, k] == start))
+            p = parameter_matrix(params, n, start)
+            for part in np.array_split(cases, -(-cases.size // BLOCK)):
+                if time.perf_counter() > deadline:
+                    _out_of_time(out, np.flatnonzero(running), limit, starts[:, k])
+                    return out
+                _stretch(
+                    compiled, out, events, settings, part, y, p, start, stops[part, k], direction, terminal
                 )
-            break
-        status, code, t_end, final, nfev, n_steps, hits, count = compiled.cases(
-            y[part],
-            p[part],
-            float(t0),
-            ends[part],
-            rtol,
-            atol,
-            max_step,
-            direction,
-            terminal,
-            MAX_EVALUATIONS,
-        )
-        out.status[part], out.nfev[part], out.n_steps[part] = status, nfev, n_steps
-        done = status >= 0
-        out.t_end[part] = np.where(done, t_end, np.nan)
-        out.final[:, part] = np.where(done, final.T, np.nan)
-        for i in np.flatnonzero(~done):
-            why = WHY[int(code[i])]
-            out.messages[start + i] = f"the integration failed at t = {t_end[i]:.6g} s: {why}."
-        _gather(out, events, hits[:count], start)
-        if progress is not None:
-            progress(part.stop / n)
+                running[part] = (out.status[part] == 0) & (stops[part, k] < ends[part])
+                ended = part[~running[part]]  # their later stretches count as flown
+                done += float(np.sum(stops[part, k] - start) + np.sum(ends[ended] - stops[ended, k]))
+                if progress is not None:
+                    progress(min(done / work, 1.0))
     return out
 
 
-def _gather(out: Outcomes, events, hits: np.ndarray, start: int) -> None:
-    """Hits of a compiled call (rows ``case, event, t, y...``) into the Outcomes' per-event lists."""
+def _stretch(compiled, out, events, settings, cases, y, p, start, bound, direction, terminal) -> None:
+    """``cases`` from ``start`` to ``bound`` (per case) or a terminal event: their state ``y``
+    moved on, their counts, end and hits into ``out``."""
+    max_step = float(settings.max_step or math.inf)
+    status, code, t_end, final, nfev, n_steps, hits, count = compiled.cases(
+        y[cases],
+        p[cases],
+        float(start),
+        np.array(bound, dtype=float),  # writable and contiguous: one compiled signature (load)
+        float(settings.rtol),
+        float(settings.atol),
+        max_step,
+        direction,
+        terminal,
+        MAX_EVALUATIONS - out.nfev[cases],
+    )
+    out.status[cases] = status
+    out.nfev[cases] += nfev
+    out.n_steps[cases] += n_steps
+    done = status >= 0
+    y[cases] = np.where(done[:, None], final, y[cases])
+    out.t_end[cases] = np.where(done, t_end, np.nan)
+    out.final[:, cases] = np.where(done, final.T, np.nan)
+    for i in np.flatnonzero(~done):
+        why = WHY[int(code[i])]
+        out.messages[cases[i]] = f"the integration failed at t = {t_end[i]:.6g} s: {why}."
+    _gather(out, events, hits[:count], cases)
+
+
+def _out_of_time(out: Outcomes, cases: np.ndarray, limit: float, t: np.ndarray) -> None:
+    for i in cases:
+        out.status[i] = -1
+        out.t_end[i] = out.final[:, i] = np.nan
+        out.messages[i] = (
+            f"the integration failed at t = {t[i]:.6g} s: ran longer than {limit:g} s of wall "
+            "time (simulation.max_wall_time_s)."
+        )
+
+
+def _gather(out: Outcomes, events, hits: np.ndarray, cases: np.ndarray) -> None:
+    """Hits of a compiled call (rows ``case, event, t, y...``, ``case`` the row of ``cases``)
+    into the Outcomes' per-event lists."""
     for k, event in enumerate(events):
         rows = hits[hits[:, 1] == k]
         if rows.size:
             out.hits[event.name].append(
-                (start + rows[:, 0].astype(int), rows[:, 2].copy(), rows[:, 3:].T.copy())
+                (cases[rows[:, 0].astype(int)], rows[:, 2].copy(), rows[:, 3:].T.copy())
             )
 
 
@@ -274,10 +299,8 @@ def accepted_steps(module: str, y0, params, settings, events, t0: float = 0.0, c
     Returns ``(status, t_end, final, nfev, times)``: ``times`` as ``solve_ivp``'s ``t`` without
     its first entry (a terminal event's step ends at the event).
     """
-    compiled, direction, terminal = _prepare(
-        module, events, np.full((1, 1), settings.t_final), np.array([settings.t_final])
-    )
-    p = parameter_matrix(params, 1)[0]
+    compiled, direction, terminal = _prepare(module, events)
+    p = parameter_matrix(params, 1, t0)[0]
     times = np.full(capacity, np.nan)
     y_out = np.empty(len(y0))
     hits = np.empty((4, 3 + len(y0)))

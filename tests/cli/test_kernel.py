@@ -17,6 +17,7 @@ from tests.conftest import ROOT
 
 COMPILED = "simulation.kernel=compiled"
 DOUBLET = ROOT / "configs" / "b727_rudder_doublet.yaml"
+TABLE = "{kind: table, points: [[0, 0], [1, 0.01], [2, 0]]}"
 
 
 def results(tmp_path, name):
@@ -77,25 +78,25 @@ def test_without_numba_the_compiled_kernel_is_refused_with_the_install_command(c
             "is compiled, which runs RK45 only, but `simulation.method` is RK23",
         ),
         (
-            ("b727", "--config", DOUBLET, "--set", COMPILED),
-            "is compiled, which holds every input constant, but `inputs.rudder_rad` is a doublet; "
-            "fly it with the numpy kernel",
+            ("b727", "--set", f"inputs.rudder_rad={TABLE}", "--set", COMPILED),
+            "is compiled, which holds each input constant between its switching times, but "
+            "`inputs.rudder_rad` is a table (it ramps between its points); fly it with the numpy kernel",
         ),
         (
             (
                 "b727",
-                "--config",
-                DOUBLET,
+                "--set",
+                f"inputs.rudder_rad={TABLE}",
                 "--set",
                 "dispersion={n: 50, beta_rad: {dist: normal, mean: 0, std: 0.01}}",
                 "--set",
                 COMPILED,
             ),
-            "option --set simulation.kernel: `simulation.kernel` is compiled, which holds every input",
+            "option --set simulation.kernel: `simulation.kernel` is compiled, which holds each input",
         ),
         (("glider", "--set", "simulation.kernel=numba"), "must be one of 'numpy', 'compiled'"),
     ],
-    ids=["method", "scheduled-inputs", "scheduled-inputs-dispersion", "value"],
+    ids=["method", "table-input", "table-input-dispersion", "value"],
 )
 def test_a_kernel_that_cannot_run_exits_2_naming_the_key(cli, tmp_path, args, why):
     result = cli(*args)
@@ -133,3 +134,18 @@ def test_the_b727_dispersion_through_the_kernel_passes_its_checks_with_the_numpy
     for name, values in theirs["results"]["percentiles"].items():
         for key, value in values.items():  # atol: the runs' 1e-8 on a heading of 0.4 rad
             assert ours["results"]["percentiles"][name][key] == pytest.approx(value, rel=1e-8, abs=1e-7)
+
+
+def test_a_b727_dispersion_with_a_doublet_through_the_kernel_gives_the_numpy_answer(cli, tmp_path):
+    # The kernel restarts at the doublet's switching times as the single flight does.
+    pytest.importorskip("numba", reason='the compiled kernel needs numba: pip install "flightsim[fast]"')
+    dispersion = "dispersion={n: 200, seed: 3, beta_rad: {dist: normal, mean: 0, std: 0.01}}"
+    args = ("b727", "--config", DOUBLET, "--no-plots", "--set", "expect={}", "--set", dispersion)
+    assert cli(*args, "--out", "out/numpy").exit_code == 0
+    result = cli(*args, "--out", "out/compiled", "--set", COMPILED)
+    assert result.exit_code == 0, result.output
+    ours = np.genfromtxt(tmp_path / "out" / "compiled" / "dispersion.csv", delimiter=",", names=True)
+    theirs = np.genfromtxt(tmp_path / "out" / "numpy" / "dispersion.csv", delimiter=",", names=True)
+    assert ours.dtype.names == theirs.dtype.names and ours.size == 200
+    for name in theirs.dtype.names:  # atol: the runs' 1e-8 on rates of 1e-4 rad/s
+        np.testing.assert_allclose(ours[name], theirs[name], rtol=1e-8, atol=5e-7, err_msg=name)

@@ -11,6 +11,7 @@ compilation. Skipped without numba (``pip install "flightsim[fast]"``; the test 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 import os
 import re
@@ -25,7 +26,7 @@ from flightsim import models
 from flightsim.integrate import Event, Settings, per_case, simulate_batch
 from flightsim.models.b727 import equations as b727
 from flightsim.models.glider import equations as glider
-from flightsim.schedules import Constant
+from flightsim.schedules import Constant, Doublet, Step, Table
 from flightsim.studies import flight
 from tests.conftest import ROOT
 
@@ -218,9 +219,75 @@ def test_a_case_that_blows_up_fails_alone_with_the_numpy_batchs_words():
     np.testing.assert_allclose(batch.final[0, 1:], [1.0, 1.0 / (1.0 - 0.5 * 1.5)], rtol=1e-6)
 
 
-def test_switching_times_are_refused_not_stepped_over():
-    with pytest.raises(ValueError, match="switching times"):
-        glider_batch(np.array([0.5, 0.9]), workers=1, kernel=GLIDER, breakpoints=[100.0])
+def b727_doublet_inputs():
+    return b727.B727Inputs(
+        elevator_rad=Step(amplitude=-0.002, start=0.5),
+        rudder_rad=Doublet(amplitude=0.01, start=1.0, duration=2.0),
+    )
+
+
+def by_stretches(y0, params, inputs, settings):
+    """One B727 case as the single flight flies it: solve_ivp afresh on every stretch between
+    the switching times, the controls held at the stretch's values; here with the kernel's own
+    scalar equations, so that the answer is the kernel's to the last bit."""
+    from flightsim.models.b727 import kernel as b727_kernel
+
+    y, nfev, n_steps = np.asarray(y0, dtype=float), 0, 0
+    edges = [0.0, *inputs.switching_times(), settings.t_final]
+    for start, stop in itertools.pairwise(edges):
+        p = compiled.parameter_matrix((params, inputs), 1, start)[0]
+
+        def rhs(t, y, p=p):
+            dydt = np.empty(12)
+            b727_kernel.rhs(t, y, p, dydt)
+            return dydt
+
+        sol = solve_ivp(rhs, (start, stop), y, rtol=settings.rtol, atol=settings.atol)
+        y, nfev, n_steps = sol.y[:, -1], nfev + sol.nfev, n_steps + sol.t.size - 1
+    return y, nfev, n_steps
+
+
+def test_switching_times_restart_the_kernel_as_they_restart_the_single_flight():
+    # A step and a doublet: four stretches, each a fresh solve_ivp run with its own controls.
+    ode = models.get("b727").ode
+    inputs, params = b727_doublet_inputs(), b727.B727Params()
+    settings = Settings(30.0, 0.1, rtol=1e-8, atol=1e-8)
+    y0 = np.repeat(b727.B727Initial().vector(params)[:, None], 3, axis=1)
+    y0[b727.BETA] = [0.0, 0.05, 0.1]
+    options = dict(
+        names=ode.columns,
+        events=flight.events(ode, inputs=True),
+        breakpoints=inputs.switching_times(),
+        workers=1,
+    )
+    rhs = flight.WithInputs(b727.rhs)
+    ours = simulate_batch(rhs, y0, (params, inputs), settings, kernel=B727, **options)
+    for i in range(3):
+        final, nfev, n_steps = by_stretches(y0[:, i], params, inputs, settings)
+        assert (ours.nfev[i], ours.n_steps[i]) == (nfev, n_steps)
+        np.testing.assert_allclose(ours.final[:, i], final, rtol=1e-13, atol=1e-13)
+    numpy_batch = simulate_batch(rhs, y0, (params, inputs), settings, **options)
+    np.testing.assert_allclose(ours.final, numpy_batch.final, rtol=1e-8, atol=5e-7)
+    still = simulate_batch(rhs, y0, (params, b727.B727Inputs()), settings, kernel=B727, **options)
+    assert np.abs(ours.final[b727.Y] - still.final[b727.Y]).min() > 1.0  # the inputs were flown
+
+
+def test_inputs_that_ramp_between_switching_times_are_refused_not_stepped_over():
+    ode = models.get("b727").ode
+    inputs = b727.B727Inputs(rudder_rad=Table(points=((0.0, 0.0), (1.0, 0.01))))
+    y0 = b727.B727Initial().vector(b727.B727Params())[:, None]
+    with pytest.raises(ValueError, match="ramps between its switching times"):
+        simulate_batch(
+            flight.WithInputs(b727.rhs),
+            y0,
+            (b727.B727Params(), inputs),
+            SETTINGS,
+            names=ode.columns,
+            events=flight.events(ode, inputs=True),
+            breakpoints=inputs.switching_times(),
+            workers=1,
+            kernel=B727,
+        )
 
 
 def test_the_second_process_loads_the_compiled_kernel_from_the_cache():
@@ -231,7 +298,7 @@ def test_the_second_process_loads_the_compiled_kernel_from_the_cache():
         "y0 = np.array([[51.0, 0.0, 2000.0, 0.0]])\n"
         "p = np.array([[0.9, 0.035, 0.04681, 0.0153, 32.17, 2e4]])\n"
         "k.cases(y0, p, 0.0, np.array([3600.0]), 1e-8, 1e-8, np.inf, np.array([1.0, -1.0]),"
-        " np.array([False, True]), 5000000)\n"
+        " np.array([False, True]), np.array([5000000]))\n"
         "stats = k.cases.stats\n"
         "print(json.dumps([sum(stats.cache_hits.values()), sum(stats.cache_misses.values())]))\n"
     )

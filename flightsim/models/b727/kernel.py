@@ -4,8 +4,9 @@ The same right-hand side and event as :mod:`~flightsim.models.b727.equations`, w
 case in plain scalar Python so that numba compiles them (:mod:`flightsim.integrate.compiled`):
 ``y`` is one case's state, ``p`` its parameters as floats in the order of
 :class:`~flightsim.models.b727.equations.B727Params`' fields followed by the four controls'
-held values in the order of :class:`~flightsim.models.b727.equations.B727Inputs`' (the kernel
-runs controls held constant only), and the results go into the array given last. The
+values in the order of :class:`~flightsim.models.b727.equations.B727Inputs`' (constant over the
+stretch between two switching times that the kernel is flying), and the results go into the
+array given last. The
 arithmetic is that of :func:`equations.rhs` term by term (``tests/models/b727/test_kernel.py``
 holds the two to each other).
 """
@@ -59,7 +60,7 @@ EVENTS = ("euler_singularity",)
 
 
 def rhs(t, y, p, dydt):
-    """:func:`equations.rhs` of one case with its controls held at ``p``'s last four values."""
+    """:func:`equations.rhs` of one case, its controls ``p``'s last four values."""
     u, alpha, q, p_rate, r, beta, theta = y[U], y[ALPHA], y[Q], y[P], y[R], y[BETA], y[THETA]
     de, dT, da, dr = p[DE], p[DT], p[DA], p[DR]
     c_th, c_ph, c_ps = math.cos(theta), math.cos(y[PHI]), math.cos(y[PSI])

@@ -37,7 +37,7 @@ def random_case(rng):
 @pytest.mark.parametrize("seed", range(50))
 def test_the_scalar_rhs_and_event_are_the_models(seed):
     y, params, inputs = random_case(np.random.default_rng(seed))
-    p = np.array([getattr(params, f.name) for f in dataclasses.fields(params)] + list(inputs.held))
+    p = np.array([getattr(params, f.name) for f in dataclasses.fields(params)] + list(inputs.held_from(0.0)))
     dydt, g = np.empty(12), np.empty(1)
     kernel.rhs(0.0, y, p, dydt)
     kernel.events(0.0, y, p, g)
