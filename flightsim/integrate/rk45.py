@@ -77,9 +77,12 @@ def attempt(fun: Fun, t, y, f, h) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def step_factor(error_norm: np.ndarray, rejected_before: np.ndarray) -> np.ndarray:
-    """scipy's step-size factor: growth after an accepted step, shrink after a rejected one."""
-    with np.errstate(divide="ignore"):
-        factor = SAFETY * error_norm**ERROR_EXPONENT
+    """scipy's step-size factor: growth after an accepted step, shrink after a rejected one.
+
+    Called under ``np.errstate(divide="ignore")`` (a zero error norm gives inf, then the largest
+    growth); :meth:`Batch.step` runs with every floating-point warning off.
+    """
+    factor = SAFETY * error_norm**ERROR_EXPONENT
     grow = np.where(error_norm == 0, MAX_FACTOR, np.minimum(MAX_FACTOR, factor))
     shrink = np.maximum(MIN_FACTOR, factor)
     grow = np.where(rejected_before, np.minimum(1.0, grow), grow)
@@ -343,9 +346,9 @@ class Batch(Outcomes):
         up = accepted & (g_old <= 0) & (g_new >= 0)
         down = accepted & (g_old >= 0) & (g_new <= 0)
         cross = (up & self.upward) | (down & self.downward)  # as each event's direction asks
-        c = np.flatnonzero(cross.any(axis=0))
-        if not c.size:
+        if not cross.any():  # most steps: cheaper than finding the cases with one
             return stopped
+        (c,) = cross.any(axis=0).nonzero()
         # Only the few cases with a crossing in this step are interpolated.
         noted = (self.idx[c], interpolant(K[:, :, c]), t_old[c], h[c], y_old[:, c], g_old[:, c], g_new[:, c])
         self.pending.append((*noted, cross[:, c]))
