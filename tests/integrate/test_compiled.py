@@ -272,6 +272,23 @@ def test_switching_times_restart_the_kernel_as_they_restart_the_single_flight():
     assert np.abs(ours.final[b727.Y] - still.final[b727.Y]).min() > 1.0  # the inputs were flown
 
 
+def test_b727_stretches_in_worker_processes_give_the_same_answer_to_the_last_bit():
+    ode = models.get("b727").ode
+    inputs, params = b727_doublet_inputs(), b727.B727Params()
+    y0 = np.repeat(b727.B727Initial().vector(params)[:, None], 2500, axis=1)
+    y0[b727.BETA] = np.random.default_rng(8).normal(0.0, 0.05, 2500)
+    args = (flight.WithInputs(b727.rhs), y0, (params, inputs), Settings(20.0, 0.1, rtol=1e-8, atol=1e-8))
+    options = dict(
+        names=ode.columns,
+        events=flight.events(ode, inputs=True),
+        breakpoints=inputs.switching_times(),
+        kernel=B727,
+    )
+    one, two = simulate_batch(*args, workers=1, **options), simulate_batch(*args, workers=2, **options)
+    for field in ("t_end", "final", "status", "nfev", "n_steps"):
+        np.testing.assert_array_equal(getattr(two, field), getattr(one, field))
+
+
 def test_inputs_that_ramp_between_switching_times_are_refused_not_stepped_over():
     ode = models.get("b727").ode
     inputs = b727.B727Inputs(rudder_rad=Table(points=((0.0, 0.0), (1.0, 0.01))))
