@@ -147,7 +147,7 @@ def _alive(pid: int) -> bool:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    except OSError:  # PermissionError: another user's
+    except (OSError, OverflowError, ValueError):  # another user's (PermissionError), or no pid
         return True
     return True
 

@@ -280,7 +280,7 @@ def test_a_new_spool_removes_the_old_ones_of_processes_that_are_gone(tmp_path, m
     stale = spool(f"{output.SPOOL_PREFIX}{host}-{dead_pid}-abc")
     recent = spool(f"{output.SPOOL_PREFIX}{host}-{dead_pid}-def", old=False)  # maybe a run elsewhere
     live = spool(f"{output.SPOOL_PREFIX}{host}-{os.getpid()}-ghi")
-    other_host = spool(f"{output.SPOOL_PREFIX}elsewhere{host}-{dead_pid}-jkl")
+    other_host = spool(f"{output.SPOOL_PREFIX}{host}_2-{dead_pid}-jkl")  # a host named like this one
     table = output.SpooledTable()
     assert table.folder.parent == tmp_path
     assert not stale.exists()
