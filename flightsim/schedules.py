@@ -35,8 +35,8 @@ class Schedule(Record):
     """Base of the schedule kinds: ``schedule(t)`` and ``switching_times()``."""
 
     kind: ClassVar[str]
-    steady = True  # not annotated: a class attribute, not a field of the record
-    """Constant between its switching times (a table is not: it ramps between its points)."""
+    piecewise_constant = False  # not annotated: a class attribute, not a field of the record
+    """Constant between its switching times: a kind says so (a table does not: it ramps)."""
 
     def __call__(self, t):
         """The input at time(s) ``t`` (a float or an array of any shape; same shape back)."""
@@ -74,6 +74,7 @@ class Constant(Schedule):
     """Held at ``value`` for all time (a number in a case file)."""
 
     kind: ClassVar[str] = "constant"
+    piecewise_constant = True
     value: float = param(0.0, doc="the value")
 
     def __call__(self, t):
@@ -97,6 +98,7 @@ class Step(Schedule):
     """0 before ``start``, ``amplitude`` from ``start`` on."""
 
     kind: ClassVar[str] = "step"
+    piecewise_constant = True
     amplitude: float = param(doc="value after the step")
     start: float = param(0.0, ge=0.0, unit="s", doc="time of the step")
 
@@ -115,6 +117,7 @@ class Pulse(Schedule):
     """``amplitude`` for ``start <= t < start + duration``, 0 otherwise."""
 
     kind: ClassVar[str] = "pulse"
+    piecewise_constant = True
     amplitude: float = param(doc="value during the pulse")
     start: float = param(0.0, ge=0.0, unit="s", doc="time the pulse begins")
     duration: float = param(gt=0.0, unit="s", doc="length of the pulse")
@@ -135,6 +138,7 @@ class Doublet(Schedule):
     """``+amplitude`` for the first half of ``duration`` from ``start``, ``-amplitude`` for the second."""
 
     kind: ClassVar[str] = "doublet"
+    piecewise_constant = True
     amplitude: float = param(doc="value of the first half (the second half is its negative)")
     start: float = param(0.0, ge=0.0, unit="s", doc="time the doublet begins")
     duration: float = param(gt=0.0, unit="s", doc="length of both halves together")
@@ -158,7 +162,6 @@ class Table(Schedule):
     """Linear interpolation between ``(t, value)`` points, held at the end values outside them."""
 
     kind: ClassVar[str] = "table"
-    steady = False
     points: tuple[tuple[float, ...], ...] = param(doc="[[t, value], ...], t strictly increasing, in s")
 
     def check(self) -> None:
@@ -231,9 +234,9 @@ class Inputs(Record):
         return {name: getattr(self, name) for name in self.__dataclass_fields__}
 
     @property
-    def steady(self) -> bool:
+    def piecewise_constant(self) -> bool:
         """Whether every control is constant between the switching times (none is a table)."""
-        return all(s.steady for s in self.schedules.values())
+        return all(s.piecewise_constant for s in self.schedules.values())
 
     def held_from(self, t: float) -> tuple[float, ...]:
         """Every control's value from ``t`` until the next switching time, in field order.
@@ -241,9 +244,9 @@ class Inputs(Record):
         Raises
         ------
         ValueError
-            A control is not constant between its switching times (:attr:`steady`).
+            A control is not constant between its switching times (:attr:`piecewise_constant`).
         """
-        if not self.steady:
+        if not self.piecewise_constant:
             raise ValueError("a control ramps between its switching times (a table)")
         return tuple(float(value) for value in self(float(t)))
 

@@ -369,8 +369,8 @@ class FlightCase:
                 ("simulation", "kernel"), f"is compiled, but the {self.model} model has no compiled kernel"
             )
         inputs = getattr(self, "inputs", None)
-        if inputs is not None and not inputs.steady:
-            name = next(n for n, s in inputs.schedules.items() if not s.steady)
+        if inputs is not None and not inputs.piecewise_constant:
+            name = next(n for n, s in inputs.schedules.items() if not s.piecewise_constant)
             raise Invalid(
                 ("simulation", "kernel"),
                 f"is compiled, which holds each input constant between its switching times, but "

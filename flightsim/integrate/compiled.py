@@ -12,14 +12,15 @@ rounding: ``tests/integrate/test_compiled.py`` holds it to that. docs/numerics.m
 numpy path stays the default.
 
 A model takes part by naming, in its ``Ode.kernel``, a module of scalar functions numba can
-compile (``rhs(t, y, p, dydt)``, ``events(t, y, p, g)`` and ``EVENTS``, the names of the events
-in order; ``p`` is the case's parameters as floats in the order of its record's fields, then,
-for a model with inputs, its controls' values on the stretch being flown in the order of
-theirs: a case runs stretch by stretch between the inputs' switching times, see :func:`run`); they
+compile: ``rhs(t, y, p, dydt)``, ``events(t, y, p, g)``, ``EVENTS`` (the names of the events in
+order) and ``NAMES`` (what each entry of ``p`` is; :func:`run` checks ``p``'s width against it).
+``p`` is the case's parameters as floats in the order of its record's fields, then, for a model
+with inputs, its controls' values on the stretch being flown, in the order of theirs (a case
+runs stretch by stretch between the inputs' switching times: :func:`run`). The functions
 allocate no arrays, since the step loop that inlines them is compiled without numba's reference
 counts (:func:`flightsim.integrate._kernel.steps`). numba is imported the first time a kernel
-is used; its compilation is cached on disk (``cache=True``), keyed by the model's module and the
-hash of its source, so a second run pays no compile time (in :func:`cache_dir`).
+is used; its compilation is cached on disk (``cache=True``, in :func:`cache_dir`), keyed by the
+model's module and the hash of its source and constants, so a second run pays no compile time.
 """
 
 from __future__ import annotations
@@ -67,17 +68,30 @@ def kernel(module: str):
 
     The functions of :mod:`flightsim.integrate._kernel` are rebuilt around the model's ``rhs``
     and ``events`` (as their globals) and compiled under names of their own, so that each
-    model's machine code is cached apart and an edit of the model's source compiles afresh.
+    model's machine code is cached apart and an edit of the model's source, or of a constant it
+    takes from elsewhere (a state's index, the order of ``NAMES``), compiles afresh: numba
+    freezes a function's global numbers into its machine code.
     """
     try:
         import numba
     except ImportError as err:
         raise ImportError(f"the compiled kernel needs numba: {INSTALL}") from err
     model = importlib.import_module(module)
-    source = inspect.getsource(model).encode()
-    tag = module.replace(".", "_") + "_" + hashlib.sha256(source).hexdigest()[:16]
     with _cached_in(cache_dir(), numba):
-        return _compiled(numba, model, tag)
+        return _compiled(numba, model, cache_tag(model))
+
+
+def cache_tag(model: types.ModuleType) -> str:
+    """The name under which the kernel of the model module ``model`` is compiled and cached:
+    the module's name and a hash of its source and of its global numbers, strings and tuples
+    (numba freezes them into the machine code, wherever they come from)."""
+    constants = sorted(
+        (k, repr(v))
+        for k, v in vars(model).items()
+        if isinstance(v, int | float | str | tuple) and not k.startswith("__")
+    )
+    source = inspect.getsource(model).encode() + repr(constants).encode()
+    return model.__name__.replace(".", "_") + "_" + hashlib.sha256(source).hexdigest()[:16]
 
 
 def cache_dir() -> str:
@@ -128,7 +142,10 @@ def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
             uncounted = _without_counts() if name in _kernel.UNCOUNTED else {}
             space[name] = numba.njit(cache=True, error_model="numpy", **uncounted)(function)
     return types.SimpleNamespace(
-        cases=space["run_cases"], fly=space["fly"], events=tuple(getattr(model, "EVENTS", ()))
+        cases=space["run_cases"],
+        fly=space["fly"],
+        events=tuple(getattr(model, "EVENTS", ())),
+        names=model.NAMES,
     )
 
 
@@ -183,11 +200,19 @@ def parameter_matrix(params, n_cases: int, t: float = 0.0) -> np.ndarray:
     return np.ascontiguousarray(np.stack(columns, axis=1)) if columns else np.zeros((n_cases, 0))
 
 
-def _prepare(module: str, events):
+def _prepare(module: str, events, p_width: int | None = None):
+    """The compiled kernel of ``module`` with the events' directions and terminal flags, once
+    the events and (if given) the width of ``p`` are the kernel's: numba checks no bounds."""
     compiled = kernel(module)
     names = tuple(e.name for e in events)
     if compiled.events != names:
         raise ValueError(f"{module}.EVENTS is {compiled.events}, but the model's events are {names}")
+    if p_width is not None and p_width != len(compiled.names):
+        raise ValueError(
+            f"{module} takes {len(compiled.names)} values a case ({compiled.names[0]} to "
+            f"{compiled.names[-1]}), "
+            f"given {p_width}; a model with inputs is run with (parameters, inputs)"
+        )
     direction = np.array([float(e.direction) for e in events], dtype=float)
     terminal = np.array([bool(e.terminal) for e in events], dtype=np.bool_)
     return compiled, direction, terminal
@@ -211,53 +236,66 @@ def run(module: str, y0, params, settings, events, t0: float, stops, ends, progr
     Arguments as :func:`flightsim.integrate.batch._rk45` takes them. A case runs stretch by
     stretch between its switching times (``stops``), each a fresh start of the solver as the
     single flight's ``solve_ivp`` restarts, with the controls' values of that stretch
-    (:func:`parameter_matrix`): the inputs must be constant between switching times.
+    (:func:`parameter_matrix`): the inputs must be constant between switching times. (At the
+    last stretch's end the controls keep that stretch's values, even where a switching time
+    falls on it; the single flight's last stage there sees the value after the switch.)
     """
-    compiled, direction, terminal = _prepare(module, events)
+    record, inputs = params if isinstance(params, tuple) else (params, None)
+    fields = parameter_matrix(record, y0.shape[1])
+    controls = 0 if inputs is None else len(inputs.held_from(t0))
+    compiled, direction, terminal = _prepare(module, events, fields.shape[1] + controls)
     n_states, n = y0.shape
-    y = np.ascontiguousarray(y0.T)
+    y = np.array(y0.T, dtype=float, order="C")  # a copy: the stretches move it on
     out = Outcomes(n_states, n, events)
+    out.t_end[:], out.final[:] = t0, y0  # where a case has nothing to fly (its end is t0)
     starts = np.concatenate([np.full((n, 1), float(t0)), stops[:, :-1]], axis=1)
-    running = np.ones(n, dtype=bool)
-    work = np.sum(stops[:, -1] - t0) or 1.0
-    done = 0.0
+    running, now = np.ones(n, dtype=bool), np.full(n, float(t0))
+    work, done = np.sum(stops[:, -1] - t0) or 1.0, 0.0
     limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
     deadline = time.perf_counter() + limit
     for k in range(stops.shape[1]):
         stretch = running & (starts[:, k] < stops[:, k])
         for start in np.unique(starts[stretch, k]):
             cases = np.flatnonzero(stretch & (starts[:, k] == start))
-            p = parameter_matrix(params, n, start)
             for part in np.array_split(cases, -(-cases.size // BLOCK)):
                 if time.perf_counter() > deadline:
-                    _out_of_time(out, np.flatnonzero(running), limit, starts[:, k])
+                    _out_of_time(out, np.flatnonzero(running), limit, now)
                     return out
+                p = fields[part] if inputs is None else _with_controls(fields[part], inputs, start)
                 _stretch(
                     compiled, out, events, settings, part, y, p, start, stops[part, k], direction, terminal
                 )
+                now[part] = stops[part, k]
                 running[part] = (out.status[part] == 0) & (stops[part, k] < ends[part])
                 ended = part[~running[part]]  # their later stretches count as flown
                 done += float(np.sum(stops[part, k] - start) + np.sum(ends[ended] - stops[ended, k]))
                 if progress is not None:
                     progress(min(done / work, 1.0))
+    if progress is not None:
+        progress(1.0)
     return out
+
+
+def _with_controls(fields: np.ndarray, inputs, t: float) -> np.ndarray:
+    """The parameters' columns, then the controls' values from ``t`` (the same for every case)."""
+    controls = np.broadcast_to(np.array(inputs.held_from(t)), (fields.shape[0], len(inputs.schedules)))
+    return np.ascontiguousarray(np.concatenate([fields, controls], axis=1))
 
 
 def _stretch(compiled, out, events, settings, cases, y, p, start, bound, direction, terminal) -> None:
     """``cases`` from ``start`` to ``bound`` (per case) or a terminal event: their state ``y``
-    moved on, their counts, end and hits into ``out``."""
-    max_step = float(settings.max_step or math.inf)
+    moved on, their counts, end and hits into ``out``; ``p`` their rows of parameters."""
     status, code, t_end, final, nfev, n_steps, hits, count = compiled.cases(
         y[cases],
-        p[cases],
+        p,
         float(start),
         np.array(bound, dtype=float),  # writable and contiguous: one compiled signature (load)
         float(settings.rtol),
         float(settings.atol),
-        max_step,
+        float(settings.max_step or math.inf),
         direction,
         terminal,
-        MAX_EVALUATIONS - out.nfev[cases],
+        (MAX_EVALUATIONS - out.nfev[cases]).astype(np.int64),
     )
     out.status[cases] = status
     out.nfev[cases] += nfev
@@ -294,13 +332,15 @@ def _gather(out: Outcomes, events, hits: np.ndarray, cases: np.ndarray) -> None:
 
 
 def accepted_steps(module: str, y0, params, settings, events, t0: float = 0.0, capacity: int = 100_000):
-    """One case through the kernel, keeping the time of every accepted step (for tests).
+    """One case through the kernel in one stretch (the controls held at their values at
+    ``t0``), keeping the time of every accepted step (for tests).
 
-    Returns ``(status, t_end, final, nfev, times)``: ``times`` as ``solve_ivp``'s ``t`` without
-    its first entry (a terminal event's step ends at the event).
+    Returns ``(status, t_end, final, nfev, times, hits)``: ``times`` as ``solve_ivp``'s ``t``
+    without its first entry (a terminal event's step ends at the event), ``hits`` the rows
+    ``case, event, t, y...`` of the events' crossings.
     """
-    compiled, direction, terminal = _prepare(module, events)
     p = parameter_matrix(params, 1, t0)[0]
+    compiled, direction, terminal = _prepare(module, events, p.size)
     times = np.full(capacity, np.nan)
     y_out = np.empty(len(y0))
     hits = np.empty((4, 3 + len(y0)))

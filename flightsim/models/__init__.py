@@ -121,8 +121,9 @@ class Ode:
         of a heat map) and dispersions.
     kernel : str, optional
         The module of the model's equations for the compiled kernel (``simulation.kernel:
-        compiled``), imported only then: ``rhs(t, y, p, dydt)``, ``events(t, y, p, g)`` and
-        ``EVENTS``, scalar code numba compiles (:mod:`flightsim.integrate.compiled` says how).
+        compiled``), imported only then: ``rhs(t, y, p, dydt)``, ``events(t, y, p, g)``,
+        ``EVENTS`` and ``NAMES`` (of the entries of ``p``), scalar code numba compiles
+        (:mod:`flightsim.integrate.compiled` says how).
         A model without one runs its sweeps and dispersions through the numpy batch only.
     result_names : tuple of State
         How figures name the per-case results that are not a state's value (``final_<column>``

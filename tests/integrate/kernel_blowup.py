@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+NAMES = ("c",)
+
 
 def rhs(t, y, p, dydt):
     dydt[0] = p[0] * y[0] * y[0]

@@ -8,6 +8,7 @@ terminal.
 
 from __future__ import annotations
 
+NAMES = ("k", "t_stop")
 EVENTS = ("zero", "stop")
 
 

@@ -234,8 +234,9 @@ def by_stretches(y0, params, inputs, settings):
 
     y, nfev, n_steps = np.asarray(y0, dtype=float), 0, 0
     edges = [0.0, *inputs.switching_times(), settings.t_final]
+    fields = [getattr(params, f.name) for f in dataclasses.fields(params)]
     for start, stop in itertools.pairwise(edges):
-        p = compiled.parameter_matrix((params, inputs), 1, start)[0]
+        p = np.array(fields + [float(s(start)) for s in inputs.schedules.values()])
 
         def rhs(t, y, p=p):
             dydt = np.empty(12)
@@ -287,6 +288,77 @@ def test_b727_stretches_in_worker_processes_give_the_same_answer_to_the_last_bit
     one, two = simulate_batch(*args, workers=1, **options), simulate_batch(*args, workers=2, **options)
     for field in ("t_end", "final", "status", "nfev", "n_steps"):
         np.testing.assert_array_equal(getattr(two, field), getattr(one, field))
+
+
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_the_kernel_leaves_the_callers_initial_states_as_they_were(order):
+    # One case (or a Fortran-ordered y0): y0.T is contiguous, and moving the stretches' states
+    # on must not write into it.
+    ode = models.get("b727").ode
+    inputs, params = b727_doublet_inputs(), b727.B727Params()
+    y0 = np.array(
+        np.repeat(b727.B727Initial(beta_rad=0.1).vector(params)[:, None], 1 + (order == "F"), axis=1),
+        order=order,
+    )
+    given = y0.copy()
+    simulate_batch(
+        flight.WithInputs(b727.rhs),
+        y0,
+        (params, inputs),
+        Settings(5.0, 0.1, rtol=1e-8, atol=1e-8),
+        names=ode.columns,
+        events=flight.events(ode, inputs=True),
+        breakpoints=inputs.switching_times(),
+        workers=1,
+        kernel=B727,
+    )
+    np.testing.assert_array_equal(y0, given)
+
+
+def test_parameters_of_the_wrong_width_are_refused_not_read_past():
+    # numba checks no bounds: the B727's kernel reads four controls after its parameters.
+    ode = models.get("b727").ode
+    with pytest.raises(ValueError, match=r"takes 41 values a case \(u0_ftps to rudder_rad\), given 37"):
+        simulate_batch(
+            b727.rhs,
+            b727.B727Initial().vector(b727.B727Params())[:, None],
+            b727.B727Params(),
+            SETTINGS,
+            names=ode.columns,
+            events=flight.events(ode),
+            workers=1,
+            kernel=B727,
+        )
+
+
+def test_a_case_whose_end_is_its_start_ends_where_it_began_and_progress_ends_at_one():
+    told = []
+    y0 = np.repeat(glider.GliderInitial().vector()[:, None], 3, axis=1)
+    batch = simulate_batch(
+        glider.rhs,
+        y0,
+        per_case(glider.GliderParams(), cl=np.array([0.5, 0.9, 1.2])),
+        SETTINGS,
+        names=models.columns(glider.STATES),
+        events=glider_events(),
+        t_final=np.array([0.0, 100.0, 3600.0]),
+        workers=1,
+        kernel=GLIDER,
+        progress=told.append,
+    )
+    assert batch.status.tolist() == [0, 0, 1] and batch.t_end[0] == 0.0
+    np.testing.assert_array_equal(batch.final[:, 0], y0[:, 0])
+    assert told[-1] == 1.0 and told == sorted(told)
+
+
+def test_the_cache_tag_follows_the_constants_a_kernel_takes_from_elsewhere(monkeypatch):
+    # numba freezes a global number into the machine code: the B727 kernel's state indices
+    # and parameter columns come from equations.py, whose edit leaves kernel.py's source as is.
+    from flightsim.models.b727 import kernel as b727_kernel
+
+    before = compiled.cache_tag(b727_kernel)
+    monkeypatch.setattr(b727_kernel, "DE", b727_kernel.DE + 1)
+    assert compiled.cache_tag(b727_kernel) != before
 
 
 def test_inputs_that_ramp_between_switching_times_are_refused_not_stepped_over():

@@ -126,6 +126,10 @@ class Offset(Schedule):
         return self.base.switching_times()
 
     @property
+    def piecewise_constant(self) -> bool:
+        return self.base.piecewise_constant
+
+    @property
     def is_zero(self) -> bool:
         return False
 

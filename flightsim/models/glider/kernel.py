@@ -16,9 +16,10 @@ import math
 
 from flightsim.models.glider.equations import VH, VX, GliderParams, H, X
 
-_FIELDS = [f.name for f in dataclasses.fields(GliderParams)]
+NAMES = tuple(f.name for f in dataclasses.fields(GliderParams))
+"""What each entry of ``p`` is: the parameters' fields."""
 CL, CD0, K_INDUCED, K_AERO, G, LAND = (
-    _FIELDS.index(name) for name in ("cl", "cd0", "k_induced", "k_aero_per_ft", "g_ftps2", "land_distance_ft")
+    NAMES.index(name) for name in ("cl", "cd0", "k_induced", "k_aero_per_ft", "g_ftps2", "land_distance_ft")
 )
 
 EVENTS = ("land_distance", "touchdown")
