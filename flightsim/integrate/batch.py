@@ -248,14 +248,15 @@ def _trajectory(out: Outcomes, names, events, settings, wall: float) -> BatchTra
 
 
 def _stops(breakpoints, t0: float, ends: np.ndarray) -> np.ndarray:
-    """Each case's row of switching times inside (t0, t_final), padded with and ending in t_final."""
+    """Each case's row of switching times in (t0, t_final], sorted, padded with inf and ending in
+    t_final: a switching time at t_final is kept (the last stretch ends there from the left)."""
     n = ends.size
     stops = np.asarray(breakpoints, dtype=float)
     if stops.ndim <= 1:
         stops = np.broadcast_to(stops.reshape(1, -1), (n, stops.size))
     elif stops.shape[0] != n:
         raise ValueError(f"`breakpoints` has {stops.shape[0]} rows for {n} cases")
-    stops = np.sort(np.where((stops > t0) & (stops < ends[:, None]), stops, ends[:, None]), axis=1)
+    stops = np.sort(np.where((stops > t0) & (stops <= ends[:, None]), stops, np.inf), axis=1)
     return np.concatenate([stops, ends[:, None]], axis=1)
 
 

@@ -236,9 +236,7 @@ def run(module: str, y0, params, settings, events, t0: float, stops, ends, progr
     Arguments as :func:`flightsim.integrate.batch._rk45` takes them. A case runs stretch by
     stretch between its switching times (``stops``), each a fresh start of the solver as the
     single flight's ``solve_ivp`` restarts, with the controls' values of that stretch
-    (:func:`parameter_matrix`): the inputs must be constant between switching times. (At the
-    last stretch's end the controls keep that stretch's values, even where a switching time
-    falls on it; the single flight's last stage there sees the value after the switch.)
+    (:func:`parameter_matrix`): the inputs must be constant between switching times.
     """
     record, inputs = params if isinstance(params, tuple) else (params, None)
     fields = parameter_matrix(record, y0.shape[1])
@@ -248,6 +246,7 @@ def run(module: str, y0, params, settings, events, t0: float, stops, ends, progr
     y = np.array(y0.T, dtype=float, order="C")  # a copy: the stretches move it on
     out = Outcomes(n_states, n, events)
     out.t_end[:], out.final[:] = t0, y0  # where a case has nothing to fly (its end is t0)
+    stops = np.minimum(stops, ends[:, None])  # no more switching times: the end
     starts = np.concatenate([np.full((n, 1), float(t0)), stops[:, :-1]], axis=1)
     running, now = np.ones(n, dtype=bool), np.full(n, float(t0))
     work, done = np.sum(stops[:, -1] - t0) or 1.0, 0.0

@@ -175,7 +175,10 @@ class Batch(Outcomes):
         self.upward, self.downward = directions >= 0, directions <= 0  # 0: both ways
         self.pending: list[tuple] = []  # crossings waiting for their roots (see settle)
         self.n_pending = 0
-        self.stops, self.ends = stops, ends
+        self.ends = ends
+        self.bounds = np.minimum(stops, ends[:, None])  # where each stretch ends: a switch, or the end
+        self.left = np.isfinite(stops)  # the stretch ends at a switching time: met from the left
+        self.left[:, -1] = False
         self.rtol, self.atol = settings.rtol, settings.atol
         self.max_step = settings.max_step or math.inf
 
@@ -190,8 +193,8 @@ class Batch(Outcomes):
         stop = self.stop if j is None else self.stop[j]
         cases = self.idx if j is None else self.idx[j]
         p = self.p if j is None else take(self.p, j, self.idx.size)
-        bound = self.stops[cases, stop]
-        switching = bound < self.ends[cases]
+        bound = self.bounds[cases, stop]
+        switching = self.left[cases, stop]
         rhs = self.rhs
         if not switching.any():
 
@@ -212,7 +215,7 @@ class Batch(Outcomes):
     def _bound(self) -> np.ndarray:
         """Each active case's next switching time or end (kept until :meth:`_changed`)."""
         if self._all_bound is None:
-            self._all_bound = self.stops[self.idx, self.stop]
+            self._all_bound = self.bounds[self.idx, self.stop]
         return self._all_bound
 
     def _changed(self) -> None:
@@ -232,7 +235,7 @@ class Batch(Outcomes):
         p = take(self.p, j, self.idx.size)
         self.nfev[cases] += 2  # this derivative and one more inside initial_step
         self.f[:, j] = self.rhs(self.t[j], self.y[:, j], p)  # right of the switch
-        bound = self.stops[cases, self.stop[j]]
+        bound = self.bounds[cases, self.stop[j]]
         self.h_abs[j] = initial_step(
             self._fun(j), self.t[j], self.y[:, j], self.f[:, j], bound, self.max_step, self.rtol, self.atol
         )

@@ -101,11 +101,12 @@ def simulate(
     guarded = _Guarded(rhs, params, names, settings)
     guarded.progress, guarded.t0 = progress, t0
     stops = [t0, *sorted(b for b in set(breakpoints) if t0 < b < settings.t_final), settings.t_final]
+    switches_at_end = settings.t_final in set(breakpoints)  # from the left there too
     started = guarded.started
     run = _Pieces(events)
     scipy_events = [_scipy_event(e, params) for e in events]
     for start, stop in itertools.pairwise(stops):
-        guarded.segment_end = stop if stop < settings.t_final else math.inf
+        guarded.segment_end = stop if stop < settings.t_final or switches_at_end else math.inf
         sol = _solve(guarded, (start, stop), y, settings, scipy_events, sample)
         run.add(start, sol)
         y = sol.y[:, -1]

@@ -137,6 +137,30 @@ def test_per_case_breakpoints_match_single_runs_split_at_the_same_times():
         assert batch.final[1, i] == pytest.approx(p_i.amplitude * ramp**2 / 2, abs=1e-9)
 
 
+@pytest.mark.parametrize("method", ["RK45", "RK23"])  # the batch stepper; case by case
+def test_a_switch_at_t_final_is_met_from_the_left_as_the_single_flight_meets_it(method):
+    # The value after the switch holds at t_final alone: the cases are those that never switch,
+    # and each is its single flight (tests/integrate/test_single.py), the switch at its own end.
+    ends = np.array([3.0, 5.0, 4.0])
+    p = StepParams(start=np.array([3.0, 5.0, 10.0]), amplitude=np.array([1.0, -2.0, 0.5]))
+    settings = Settings(5.0, 0.1, rtol=1e-10, atol=1e-12, method=method)
+    batch = simulate_batch(
+        step_input, np.zeros((2, 3)), p, settings, names=["x", "v"], t_final=ends,
+        breakpoints=p.start[:, None], workers=1,
+    )  # fmt: skip
+    never = simulate_batch(
+        step_input, np.zeros((2, 3)), StepParams(start=np.full(3, 10.0), amplitude=p.amplitude), settings,
+        names=["x", "v"], t_final=ends, breakpoints=np.full((3, 1), 10.0), workers=1,
+    )  # fmt: skip
+    np.testing.assert_array_equal(batch.nfev, never.nfev)
+    np.testing.assert_array_equal(batch.final, never.final)
+    for i in range(3):
+        p_i = take(p, np.array([i]), 3, squeeze=True)
+        one = dataclasses.replace(settings, t_final=float(ends[i]))
+        run = simulate(step_input, [0.0, 0.0], p_i, one, names=["x", "v"], breakpoints=[p_i.start])
+        assert run.stats.nfev == batch.nfev[i]
+
+
 def test_workers_do_not_change_the_answer():
     cl = np.linspace(0.3, 1.8, 40)
     one = glider_batch(cl, workers=1)

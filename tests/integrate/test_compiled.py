@@ -26,7 +26,7 @@ from flightsim import models
 from flightsim.integrate import Event, Settings, per_case, simulate_batch
 from flightsim.models.b727 import equations as b727
 from flightsim.models.glider import equations as glider
-from flightsim.schedules import Constant, Doublet, Step, Table
+from flightsim.schedules import Constant, Doublet, Pulse, Step, Table
 from flightsim.studies import flight
 from tests.conftest import ROOT
 
@@ -271,6 +271,32 @@ def test_switching_times_restart_the_kernel_as_they_restart_the_single_flight():
     np.testing.assert_allclose(ours.final, numpy_batch.final, rtol=1e-8, atol=5e-7)
     still = simulate_batch(rhs, y0, (params, b727.B727Inputs()), settings, kernel=B727, **options)
     assert np.abs(ours.final[b727.Y] - still.final[b727.Y]).min() > 1.0  # the inputs were flown
+
+
+def test_a_switch_at_t_final_changes_no_flight_through_either_kernel():
+    # The doublet's middle switch falls on t_final: the flight is the pulse's, which has none.
+    ode = models.get("b727").ode
+    params, settings = b727.B727Params(), Settings(2.0, 0.1, rtol=1e-8, atol=1e-8)
+    y0 = b727.B727Initial(theta_rad=1.2).vector(params)[:, None]
+    doublet = b727.B727Inputs(rudder_rad=Doublet(amplitude=0.01, start=1.0, duration=2.0))
+    pulse = b727.B727Inputs(rudder_rad=Pulse(amplitude=0.01, start=1.0, duration=2.0))
+    for kernel in (B727, None):
+        flights = [
+            simulate_batch(
+                flight.WithInputs(b727.rhs),
+                y0,
+                (params, inputs),
+                settings,
+                names=ode.columns,
+                events=flight.events(ode, inputs=True),
+                breakpoints=inputs.switching_times(),
+                workers=1,
+                kernel=kernel,
+            )
+            for inputs in (doublet, pulse)
+        ]
+        assert flights[0].nfev[0] == flights[1].nfev[0]
+        np.testing.assert_array_equal(flights[0].final, flights[1].final)
 
 
 def test_b727_stretches_in_worker_processes_give_the_same_answer_to_the_last_bit():

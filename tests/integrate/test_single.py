@@ -146,6 +146,19 @@ def test_a_switch_at_a_breakpoint_costs_no_extra_steps():
     assert np.max(np.abs(switched["b"] - exact)) < 1e-12
 
 
+def test_a_switch_at_t_final_is_met_from_the_left_as_every_other():
+    # The input after the switch holds at t_final alone, which must not change the flight: the
+    # last stage there sees the value before it, so the flight is the one that never switches.
+    def step_input(t, y, p):
+        return np.array([0.0257 if t >= p else 0.0, y[0]])
+
+    settings = Settings(3.0, 0.1, rtol=1e-10, atol=1e-12)
+    at_end = simulate(step_input, [0.0, 0.0], 3.0, settings, names=["a", "b"], breakpoints=[3.0])
+    never = simulate(step_input, [0.0, 0.0], 10.0, settings, names=["a", "b"], breakpoints=[10.0])
+    assert (at_end.stats.nfev, at_end.stats.n_steps) == (never.stats.nfev, never.stats.n_steps)
+    np.testing.assert_array_equal(at_end.y, never.y)
+
+
 def test_progress_is_told_the_share_of_the_span_covered():
     told = []
     run = simulate(
