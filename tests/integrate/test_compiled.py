@@ -107,6 +107,22 @@ def b727_case(seed):
     return y0, (b727.B727Params(), inputs)
 
 
+def b727_batch(y0, inputs, settings, params=None, **options):
+    """B727 cases as the flight study runs them: the controls ``inputs``, their switching
+    times the batch's breakpoints; ``options`` for :func:`simulate_batch` (``workers=1`` unless given)."""
+    ode = models.get("b727").ode
+    return simulate_batch(
+        flight.WithInputs(b727.rhs),
+        y0,
+        (params or b727.B727Params(), inputs),
+        settings,
+        names=ode.columns,
+        events=flight.events(ode, inputs=True),
+        breakpoints=inputs.switching_times(),
+        **{"workers": 1, **options},
+    )
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_every_b727_case_takes_the_steps_of_its_own_solve_ivp_run(seed):
     # Twelve states, trigonometry and held controls (the parameters' record, then the controls).
@@ -117,17 +133,14 @@ def test_every_b727_case_takes_the_steps_of_its_own_solve_ivp_run(seed):
 
 
 def test_a_b727_dispersion_through_the_kernel_agrees_with_the_numpy_batch():
-    ode = models.get("b727").ode
     rng = np.random.default_rng(5)
     n = 200
     y0 = np.repeat(b727.B727Initial().vector(b727.B727Params())[:, None], n, axis=1)
     y0[b727.BETA], y0[b727.PHI] = rng.normal(0.1, 0.02, n), rng.uniform(-0.05, 0.05, n)
-    params = (b727.B727Params(), b727.B727Inputs(aileron_rad=Constant(value=0.001)))
+    inputs = b727.B727Inputs(aileron_rad=Constant(value=0.001))
     settings = Settings(300.0, 0.1, rtol=1e-8, atol=1e-8)
-    options = dict(names=ode.columns, events=flight.events(ode, inputs=True), workers=1)
-    rhs = flight.WithInputs(b727.rhs)
-    ours = simulate_batch(rhs, y0, params, settings, kernel=B727, **options)
-    numpy_batch = simulate_batch(rhs, y0, params, settings, **options)
+    ours = b727_batch(y0, inputs, settings, kernel=B727)
+    numpy_batch = b727_batch(y0, inputs, settings)
     np.testing.assert_array_equal(ours.status, numpy_batch.status)
     # Both within the tolerances of each case's solve_ivp run (atol 1e-8 on rates of 1e-4 rad/s);
     # the aileron held at 1 mrad moves every final state by at least 6e-6.
@@ -250,68 +263,38 @@ def by_stretches(y0, params, inputs, settings):
 
 def test_switching_times_restart_the_kernel_as_they_restart_the_single_flight():
     # A step and a doublet: four stretches, each a fresh solve_ivp run with its own controls.
-    ode = models.get("b727").ode
     inputs, params = b727_doublet_inputs(), b727.B727Params()
     settings = Settings(30.0, 0.1, rtol=1e-8, atol=1e-8)
     y0 = np.repeat(b727.B727Initial().vector(params)[:, None], 3, axis=1)
     y0[b727.BETA] = [0.0, 0.05, 0.1]
-    options = dict(
-        names=ode.columns,
-        events=flight.events(ode, inputs=True),
-        breakpoints=inputs.switching_times(),
-        workers=1,
-    )
-    rhs = flight.WithInputs(b727.rhs)
-    ours = simulate_batch(rhs, y0, (params, inputs), settings, kernel=B727, **options)
+    ours = b727_batch(y0, inputs, settings, kernel=B727)
     for i in range(3):
         final, nfev, n_steps = by_stretches(y0[:, i], params, inputs, settings)
         assert (ours.nfev[i], ours.n_steps[i]) == (nfev, n_steps)
         np.testing.assert_allclose(ours.final[:, i], final, rtol=1e-13, atol=1e-13)
-    numpy_batch = simulate_batch(rhs, y0, (params, inputs), settings, **options)
+    numpy_batch = b727_batch(y0, inputs, settings)
     np.testing.assert_allclose(ours.final, numpy_batch.final, rtol=1e-8, atol=5e-7)
-    still = simulate_batch(rhs, y0, (params, b727.B727Inputs()), settings, kernel=B727, **options)
+    still = b727_batch(y0, b727.B727Inputs(), settings, kernel=B727)
     assert np.abs(ours.final[b727.Y] - still.final[b727.Y]).min() > 1.0  # the inputs were flown
 
 
 def test_a_switch_at_t_final_changes_no_flight_through_either_kernel():
     # The doublet's middle switch falls on t_final: the flight is the pulse's, which has none.
-    ode = models.get("b727").ode
-    params, settings = b727.B727Params(), Settings(2.0, 0.1, rtol=1e-8, atol=1e-8)
-    y0 = b727.B727Initial(theta_rad=1.2).vector(params)[:, None]
+    settings = Settings(2.0, 0.1, rtol=1e-8, atol=1e-8)
+    y0 = b727.B727Initial(theta_rad=1.2).vector(b727.B727Params())[:, None]
     doublet = b727.B727Inputs(rudder_rad=Doublet(amplitude=0.01, start=1.0, duration=2.0))
     pulse = b727.B727Inputs(rudder_rad=Pulse(amplitude=0.01, start=1.0, duration=2.0))
     for kernel in (B727, None):
-        flights = [
-            simulate_batch(
-                flight.WithInputs(b727.rhs),
-                y0,
-                (params, inputs),
-                settings,
-                names=ode.columns,
-                events=flight.events(ode, inputs=True),
-                breakpoints=inputs.switching_times(),
-                workers=1,
-                kernel=kernel,
-            )
-            for inputs in (doublet, pulse)
-        ]
+        flights = [b727_batch(y0, inputs, settings, kernel=kernel) for inputs in (doublet, pulse)]
         assert flights[0].nfev[0] == flights[1].nfev[0]
         np.testing.assert_array_equal(flights[0].final, flights[1].final)
 
 
 def test_b727_stretches_in_worker_processes_give_the_same_answer_to_the_last_bit():
-    ode = models.get("b727").ode
-    inputs, params = b727_doublet_inputs(), b727.B727Params()
-    y0 = np.repeat(b727.B727Initial().vector(params)[:, None], 2500, axis=1)
+    y0 = np.repeat(b727.B727Initial().vector(b727.B727Params())[:, None], 2500, axis=1)
     y0[b727.BETA] = np.random.default_rng(8).normal(0.0, 0.05, 2500)
-    args = (flight.WithInputs(b727.rhs), y0, (params, inputs), Settings(20.0, 0.1, rtol=1e-8, atol=1e-8))
-    options = dict(
-        names=ode.columns,
-        events=flight.events(ode, inputs=True),
-        breakpoints=inputs.switching_times(),
-        kernel=B727,
-    )
-    one, two = simulate_batch(*args, workers=1, **options), simulate_batch(*args, workers=2, **options)
+    args = (y0, b727_doublet_inputs(), Settings(20.0, 0.1, rtol=1e-8, atol=1e-8))
+    one, two = b727_batch(*args, kernel=B727, workers=1), b727_batch(*args, kernel=B727, workers=2)
     for field in ("t_end", "final", "status", "nfev", "n_steps"):
         np.testing.assert_array_equal(getattr(two, field), getattr(one, field))
 
@@ -320,24 +303,14 @@ def test_b727_stretches_in_worker_processes_give_the_same_answer_to_the_last_bit
 def test_the_kernel_leaves_the_callers_initial_states_as_they_were(order):
     # One case (or a Fortran-ordered y0): y0.T is contiguous, and moving the stretches' states
     # on must not write into it.
-    ode = models.get("b727").ode
-    inputs, params = b727_doublet_inputs(), b727.B727Params()
     y0 = np.array(
-        np.repeat(b727.B727Initial(beta_rad=0.1).vector(params)[:, None], 1 + (order == "F"), axis=1),
+        np.repeat(
+            b727.B727Initial(beta_rad=0.1).vector(b727.B727Params())[:, None], 1 + (order == "F"), axis=1
+        ),
         order=order,
     )
     given = y0.copy()
-    simulate_batch(
-        flight.WithInputs(b727.rhs),
-        y0,
-        (params, inputs),
-        Settings(5.0, 0.1, rtol=1e-8, atol=1e-8),
-        names=ode.columns,
-        events=flight.events(ode, inputs=True),
-        breakpoints=inputs.switching_times(),
-        workers=1,
-        kernel=B727,
-    )
+    b727_batch(y0, b727_doublet_inputs(), Settings(5.0, 0.1, rtol=1e-8, atol=1e-8), kernel=B727)
     np.testing.assert_array_equal(y0, given)
 
 
@@ -388,21 +361,10 @@ def test_the_cache_tag_follows_the_constants_a_kernel_takes_from_elsewhere(monke
 
 
 def test_inputs_that_ramp_between_switching_times_are_refused_not_stepped_over():
-    ode = models.get("b727").ode
     inputs = b727.B727Inputs(rudder_rad=Table(points=((0.0, 0.0), (1.0, 0.01))))
     y0 = b727.B727Initial().vector(b727.B727Params())[:, None]
     with pytest.raises(ValueError, match="ramps between its switching times"):
-        simulate_batch(
-            flight.WithInputs(b727.rhs),
-            y0,
-            (b727.B727Params(), inputs),
-            SETTINGS,
-            names=ode.columns,
-            events=flight.events(ode, inputs=True),
-            breakpoints=inputs.switching_times(),
-            workers=1,
-            kernel=B727,
-        )
+        b727_batch(y0, inputs, SETTINGS, kernel=B727)
 
 
 def test_the_second_process_loads_the_compiled_kernel_from_the_cache():

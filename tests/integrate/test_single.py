@@ -132,13 +132,15 @@ def test_no_step_straddles_a_breakpoint():
     assert min(calls[first_after:]) < 1.0  # without the breakpoint the solver steps across and back
 
 
-def test_a_switch_at_a_breakpoint_costs_no_extra_steps():
-    def step_input(t, y, p):
-        return np.array([0.0257 if t >= p else 0.0, y[0]])
+def unit_step_at(t, y, p):
+    """a' = 0.0257 from t = p on (0 before), b' = a: a unit-step input scaled, switching at p."""
+    return np.array([0.0257 if t >= p else 0.0, y[0]])
 
+
+def test_a_switch_at_a_breakpoint_costs_no_extra_steps():
     settings = Settings(3.0, 0.1, rtol=1e-10, atol=1e-12)
-    switched = simulate(step_input, [0.0, 0.0], 1.0, settings, names=["a", "b"], breakpoints=[1.0])
-    never = simulate(step_input, [0.0, 0.0], 10.0, settings, names=["a", "b"], breakpoints=[1.0])
+    switched = simulate(unit_step_at, [0.0, 0.0], 1.0, settings, names=["a", "b"], breakpoints=[1.0])
+    never = simulate(unit_step_at, [0.0, 0.0], 10.0, settings, names=["a", "b"], breakpoints=[1.0])
     # The last stage of the step ending at t = 1 sees the input from the left, so the solver
     # does not creep up to the switch with ever smaller steps.
     assert switched.stats.n_steps <= never.stats.n_steps + 8
@@ -149,12 +151,9 @@ def test_a_switch_at_a_breakpoint_costs_no_extra_steps():
 def test_a_switch_at_t_final_is_met_from_the_left_as_every_other():
     # The input after the switch holds at t_final alone, which must not change the flight: the
     # last stage there sees the value before it, so the flight is the one that never switches.
-    def step_input(t, y, p):
-        return np.array([0.0257 if t >= p else 0.0, y[0]])
-
     settings = Settings(3.0, 0.1, rtol=1e-10, atol=1e-12)
-    at_end = simulate(step_input, [0.0, 0.0], 3.0, settings, names=["a", "b"], breakpoints=[3.0])
-    never = simulate(step_input, [0.0, 0.0], 10.0, settings, names=["a", "b"], breakpoints=[10.0])
+    at_end = simulate(unit_step_at, [0.0, 0.0], 3.0, settings, names=["a", "b"], breakpoints=[3.0])
+    never = simulate(unit_step_at, [0.0, 0.0], 10.0, settings, names=["a", "b"], breakpoints=[10.0])
     assert (at_end.stats.nfev, at_end.stats.n_steps) == (never.stats.nfev, never.stats.n_steps)
     np.testing.assert_array_equal(at_end.y, never.y)
 
