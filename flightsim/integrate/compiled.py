@@ -193,11 +193,9 @@ def parameter_matrix(params, n_cases: int, t: float = 0.0) -> np.ndarray:
         value = getattr(record, field.name)
         if isinstance(value, bool) or not isinstance(value, float | int | np.ndarray):
             raise TypeError(f"parameter `{field.name}` is not a number: the compiled kernel takes floats")
-        columns.append(value)
-    if inputs is not None:
-        columns.extend(inputs.held_from(t))
-    columns = [np.broadcast_to(np.asarray(value, dtype=float), (n_cases,)) for value in columns]
-    return np.ascontiguousarray(np.stack(columns, axis=1)) if columns else np.zeros((n_cases, 0))
+        columns.append(np.broadcast_to(np.asarray(value, dtype=float), (n_cases,)))
+    fields = np.ascontiguousarray(np.stack(columns, axis=1)) if columns else np.zeros((n_cases, 0))
+    return fields if inputs is None else _with_controls(fields, inputs, t)
 
 
 def _prepare(module: str, events, p_width: int | None = None):
@@ -240,7 +238,7 @@ def run(module: str, y0, params, settings, events, t0: float, stops, ends, progr
     """
     record, inputs = params if isinstance(params, tuple) else (params, None)
     fields = parameter_matrix(record, y0.shape[1])
-    controls = 0 if inputs is None else len(inputs.held_from(t0))
+    controls = 0 if inputs is None else len(inputs.schedules)
     compiled, direction, terminal = _prepare(module, events, fields.shape[1] + controls)
     n_states, n = y0.shape
     y = np.array(y0.T, dtype=float, order="C")  # a copy: the stretches move it on
