@@ -29,6 +29,7 @@ N_STAGES = RK45.n_stages  # 6; K holds one more row, the FSAL derivative at the 
 ERROR_EXPONENT = -1.0 / (RK45.error_estimator_order + 1)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 EPS = np.finfo(float).eps
+_STAGE_ROWS = [(s, A[s, :s]) for s in range(1, N_STAGES)]  # the rows of A that stages 1..5 use
 PENDING_CROSSINGS = 4096
 """Crossings a batch holds before finding their roots (:meth:`Batch.settle`): enough that a
 small batch settles once or twice in its whole run, few enough to bound the interpolants held."""
@@ -68,25 +69,30 @@ def attempt(fun: Fun, t, y, f, h) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     K = np.empty((N_STAGES + 1, *y.shape))
     flat = K.reshape(N_STAGES + 1, -1)  # a view: stage combinations as matrix-vector products
     K[0] = f
-    for s in range(1, N_STAGES):
-        dy = (A[s, :s] @ flat[:s]).reshape(y.shape) * h
-        K[s] = fun(t + C[s] * h, y + dy)
+    stage_t = t + C[:, None] * h  # every stage's time at once; the last, t + 1.0 * h, is t + h
+    for s, a in _STAGE_ROWS:
+        dy = (a @ flat[:s]).reshape(y.shape) * h
+        K[s] = fun(stage_t[s], y + dy)
     y_new = y + h * (B @ flat[:-1]).reshape(y.shape)
-    K[-1] = fun(t + h, y_new)
+    K[-1] = fun(stage_t[-1], y_new)
     return y_new, K, h * (E @ flat).reshape(y.shape)
 
 
 def step_factor(error_norm: np.ndarray, rejected_before: np.ndarray) -> np.ndarray:
     """scipy's step-size factor: growth after an accepted step, shrink after a rejected one.
 
-    Called under ``np.errstate(divide="ignore")`` (a zero error norm gives inf, then the largest
-    growth); :meth:`Batch.step` runs with every floating-point warning off.
+    scipy grows an accepted step (``error_norm < 1``) by ``min(MAX_FACTOR, SAFETY *
+    error_norm**ERROR_EXPONENT)``, by ``MAX_FACTOR`` at a zero norm and by at most 1 right after
+    a rejection, and shrinks a rejected one by ``max(MIN_FACTOR, SAFETY * ...)``. One clamp
+    gives all four: an accepted step's raw factor exceeds ``SAFETY`` (above ``MIN_FACTOR``), a
+    rejected one's is at most ``SAFETY`` (below either cap) and a zero norm's is inf (so the
+    cap). A NaN norm gives NaN (scipy's gives ``MIN_FACTOR``): :meth:`Batch.step` ends that case.
+
+    Called under ``np.errstate(divide="ignore")`` (a zero error norm gives inf); :meth:`Batch.step`
+    runs with every floating-point warning off.
     """
-    factor = SAFETY * error_norm**ERROR_EXPONENT
-    grow = np.where(error_norm == 0, MAX_FACTOR, np.minimum(MAX_FACTOR, factor))
-    shrink = np.maximum(MIN_FACTOR, factor)
-    grow = np.where(rejected_before, np.minimum(1.0, grow), grow)
-    return np.where(error_norm < 1, grow, shrink)
+    cap = np.where(rejected_before, 1.0, MAX_FACTOR)
+    return np.minimum(cap, np.maximum(MIN_FACTOR, SAFETY * error_norm**ERROR_EXPONENT))
 
 
 def interpolant(K: np.ndarray) -> np.ndarray:
@@ -286,7 +292,8 @@ class Batch(Outcomes):
         """One attempt for every active case (scipy's RK45 `_step_impl`, case by case)."""
         with np.errstate(all="ignore"):
             t, y = self.t, self.y
-            min_step = 10 * np.abs(np.nextafter(t, np.inf) - t)
+            # scipy's 10 * |nextafter(t, inf) - t|: the spacing of t, where no time is negative
+            min_step = 10 * (np.spacing(t) if self.t0 >= 0 else np.abs(np.nextafter(t, np.inf) - t))
             fresh = ~self.rejected
             h_abs = self.h_abs
             if self.max_step < math.inf:
@@ -346,10 +353,12 @@ class Batch(Outcomes):
             return stopped
         g_old, g_new = self.g, self._events_at(self.t, self.y, slice(None))
         self.g = np.where(accepted, g_new, g_old)
+        if not (accepted & ~(g_old * g_new > 0)).any():  # most steps: no sign change (a NaN passes)
+            return stopped
         up = accepted & (g_old <= 0) & (g_new >= 0)
         down = accepted & (g_old >= 0) & (g_new <= 0)
         cross = (up & self.upward) | (down & self.downward)  # as each event's direction asks
-        if not cross.any():  # most steps: cheaper than finding the cases with one
+        if not cross.any():
             return stopped
         (c,) = cross.any(axis=0).nonzero()
         # Only the few cases with a crossing in this step are interpolated.

@@ -52,3 +52,27 @@ def test_initial_step_is_scipys():
             1e-8,
         )
         assert ours[i] == pytest.approx(ref, rel=1e-14)
+
+
+def _scipys_factor(error_norm: float, rejected_before: bool) -> float:
+    """The factor of scipy's ``RK45._step_impl``, case by case as it writes it."""
+    if error_norm < 1:
+        if error_norm == 0:
+            factor = dopri.MAX_FACTOR
+        else:
+            factor = min(dopri.MAX_FACTOR, dopri.SAFETY * error_norm**dopri.ERROR_EXPONENT)
+        return min(1.0, factor) if rejected_before else factor
+    return max(dopri.MIN_FACTOR, dopri.SAFETY * error_norm**dopri.ERROR_EXPONENT)
+
+
+def test_step_factor_is_scipys_at_every_edge():
+    # Zero (the largest growth), the caps' crossings (0.9 x^-0.2 = 10 and = 1), just below and
+    # at 1 (accept/reject), the floor's crossing (0.9 x^-0.2 = 0.2), huge and inf norms. (Not
+    # NaN: a batch ends a case whose error is not finite, where scipy would shrink its step.)
+    norms = [0.0, 5e-324, 1e-300, 1e-6, 0.9**5 / 1e5, 0.5, 0.9**5, 1 - 2**-53, 1.0, 1.5, 0.9**5 / 0.2**5, 1e4]
+    norms += [1e300, math.inf]
+    for rejected in (False, True):
+        with np.errstate(divide="ignore"):
+            ours = dopri.step_factor(np.array(norms), np.full(len(norms), rejected))
+        expected = np.array([_scipys_factor(x, rejected) for x in norms])
+        np.testing.assert_array_equal(ours, expected)  # to the last bit
