@@ -279,6 +279,9 @@ def run(
     flightsim.errors.WorkerMismatch
         A worker of ``scheduler`` has another flightsim, numpy or scipy than this process
         (or, for a batch through the compiled kernel, another numba).
+    ValueError, OSError
+        ``scheduler`` is not an address, or no scheduler answers there
+        (:func:`flightsim.integrate.distributed.cluster`).
 
     Examples
     --------

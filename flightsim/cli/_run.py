@@ -167,6 +167,8 @@ def cluster(scheduler: str | None, workers: int | None) -> Iterator[None]:
             fail(str(err), EXIT_BAD_INPUT)
         except (OSError, TimeoutError) as err:
             fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
+        except ValueError as err:  # not an address at all
+            fail(f"--scheduler {scheduler}: {err}.", EXIT_BAD_INPUT)
         with stack:
             yield
     except WorkerMismatch as err:  # on connecting, or before the first compiled batch

@@ -136,6 +136,10 @@ def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterato
     ------
     ImportError
         Dask is not installed; the message says how to install it.
+    ValueError
+        ``scheduler`` is not an address (no port, an unknown scheme).
+    OSError
+        No scheduler answers at ``scheduler`` within 15 s.
     WorkerMismatch
         A worker of the scheduler's lacks this process's flightsim, numpy or scipy version
         (:func:`check_workers`).
@@ -158,7 +162,12 @@ def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterato
         )
         client = Client(local)
     else:
-        client = Client(scheduler, timeout="15s")
+        try:
+            client = Client(scheduler, timeout="15s")
+        except ValueError as err:  # Dask's words for a malformed address: no port, an unknown scheme
+            raise ValueError(
+                f"not the address of a Dask scheduler ({err}); one reads like tcp://10.0.0.5:8786"
+            ) from None
         try:
             check_workers(client)
         except BaseException:

@@ -176,6 +176,21 @@ def test_a_scheduler_that_does_not_answer_is_bad_input(tmp_path):
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.parametrize(
+    ("address", "dask_says"),
+    [
+        ("nonsense", "missing port number in address 'nonsense'"),
+        ("foo://127.0.0.1:1", "unknown address scheme 'foo'"),
+    ],
+)
+def test_a_scheduler_address_that_is_no_address_is_bad_input(tmp_path, address, dask_says):
+    result = flightsim_cli("glider", "--sweep-cl", "0.8:1.0:0.1", "--scheduler", address, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith(f"Error: --scheduler {address}: not the address of a Dask scheduler (")
+    assert dask_says in result.stderr and "tcp://10.0.0.5:8786" in result.stderr
+    assert "Traceback" not in result.stderr and not (tmp_path / "out").exists()
+
+
 def flightsim_cli(*args, cwd=None):
     return subprocess.run(
         [sys.executable, "-m", "flightsim", *map(str, args)],
