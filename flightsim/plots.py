@@ -286,7 +286,7 @@ def sweep_heatmap(
 
     ``limit`` ``(value, text)`` is drawn as the contour where the result equals it (the
     question the grid answers: where does the land come within reach?), ``nominal`` as a
-    marker at the case's own values.
+    marker at the case's own values (none if either is NaN: the case has no value of its own).
     """
     figure = Figure(figsize=(8.0, 6.2), layout="constrained")
     ax = figure.subplots()
@@ -295,7 +295,7 @@ def sweep_heatmap(
     if limit is not None and np.nanmin(z) < limit[0] < np.nanmax(z):
         ax.contour(x, y, z.T, levels=[limit[0]], colors="black", linewidths=1.8)
         ax.plot([], [], color="black", linewidth=1.8, label=limit[1])  # the contour's legend entry
-    if nominal is not None:
+    if nominal is not None and np.all(np.isfinite(nominal)):
         ax.plot(*nominal, "X", color=MARK, markersize=9, linestyle="none", label="the case's own values")
     ax.set_xlabel(label(xname, states))
     ax.set_ylabel(label(yname, states))
@@ -482,10 +482,12 @@ def _limits(case) -> dict:
 
 
 def _nominal(case, key: str) -> float:
-    """The case's own value of a swept key (``h_ft``, ``cl`` or ``section.field``)."""
+    """The case's own value of a swept key (``h_ft``, ``cl`` or ``section.field``); NaN where it
+    has none of its own (a B727's null ``initial.h_ft``, the trim altitude)."""
     section, _, name = key.rpartition(".")
     for part in (section,) if section else ("initial", "parameters", "inputs", "simulation"):
         record = getattr(case, part, None)
         if record is not None and hasattr(record, name):
-            return float(getattr(record, name))
+            value = getattr(record, name)
+            return float("nan") if value is None else float(value)
     return float("nan")

@@ -78,6 +78,23 @@ def test_beta0_alone_is_case_b_over_its_1500_s(cli, tmp_path):
     assert f"{-y:,.1f} ft to the left" in result.stdout and f"({math.degrees(psi):.2f} deg)" in result.stdout
 
 
+def test_a_flight_in_trim_draws_its_figures_of_zero_perturbations(cli, tmp_path):
+    # No initial perturbation and no input: every state of the attitude figure stays at zero.
+    result = cli("b727", "--t-final", "2")
+    assert result.exit_code == 0, result.output
+    assert "longitudinal: none, every state stays exactly at trim" in result.stdout
+    written = files_under(tmp_path / "out")
+    assert all(any(path.endswith(figure) for path in written) for figure in FIGURES), written
+
+
+def test_a_sweep_of_the_altitude_the_case_leaves_at_trim_draws_its_map(cli, tmp_path):
+    # initial.h_ft is null (the trim altitude): the map has no marker of the case's own values.
+    sweep = "sweep={initial.h_ft: [26000, 28000], alpha_rad: [0.0, 0.01], result: final_h_ft}"
+    result = cli("b727", "--set", sweep, "--set", "simulation.t_final=2")
+    assert result.exit_code == 0, result.output
+    assert [p for p in files_under(tmp_path / "out") if p.endswith(".png")] == ["b727/final_h_ft_sweep.png"]
+
+
 def test_t_final_and_config_keep_their_span(cli, tmp_path):
     assert cli("b727", "--beta0", "0.1", "--t-final", "20", "--no-plots").exit_code == 0
     assert summary(tmp_path / "out" / "b727_beta")["results"]["final"]["t_s"] == 20.0

@@ -180,6 +180,8 @@ def attitude(run, states, *, inputs: dict[str, tuple] | None = None, title: str)
         ("q_radps", "p_radps", "r_radps"),
     ]
     moved = [[c for c in g if np.any(run[c])] for g in groups]  # a zero curve hides in the legend
+    if not any(moved):  # a flight in trim: every perturbation zero, which is what the panels show
+        moved = groups
     rows = [state_panel(run, states, g) for g in moved if g]
     if inputs:
         units = sorted({"throttle unit" if name == "throttle" else "rad" for name in inputs})
