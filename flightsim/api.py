@@ -19,7 +19,7 @@ True
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 __all__ = ["Result", "b727", "glider", "linearize", "load", "run", "to_control", "tune_pid"]
@@ -232,9 +232,9 @@ def load(case, overrides: Mapping | None = None):
     flightsim.errors.CaseError
         The case is invalid; the message names the file, the key and what was expected.
     """
-    from flightsim.cases import Case, Override, case_from_mapping, load_case
+    from flightsim.cases import Case, case_from_mapping, load_case
 
-    given = {key: Override(value, key) for key, value in (overrides or {}).items()}
+    given = _given(overrides, "overrides")
     if isinstance(case, str | os.PathLike):
         return load_case(case, given)
     if isinstance(case, Mapping):
@@ -279,9 +279,9 @@ def run(
     flightsim.errors.WorkerMismatch
         A worker of ``scheduler`` has another flightsim, numpy or scipy than this process
         (or, for a batch through the compiled kernel, another numba).
-    ValueError, OSError
-        ``scheduler`` is not an address, or no scheduler answers there
-        (:func:`flightsim.integrate.distributed.cluster`).
+    ValueError, OSError, TypeError
+        ``scheduler`` is not an address, or no scheduler answers there; ``workers`` is not a
+        whole number from 1, or both are given (:func:`flightsim.integrate.distributed.cluster`).
 
     Examples
     --------
@@ -303,13 +303,36 @@ def run(
         return Result(studies.judge(case, studies.study(case, progress)))
 
 
+def _named(argument: str, names: tuple[str, ...], values) -> dict:
+    """``values`` (a sequence of ``len(names)`` numbers) keyed by ``names``; else a TypeError naming
+    the ``argument``."""
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence) or len(values) != len(names):
+        raise TypeError(f"`{argument}` is ({', '.join(names)}), {len(names)} numbers; got {values!r}")
+    return dict(zip(names, values, strict=True))
+
+
+def _given(overrides: Mapping | None, name: str) -> dict:
+    """``overrides`` (dotted keys to values) as the cases module takes them, each naming its key."""
+    from flightsim.cases import Override
+
+    if overrides is None:
+        return {}
+    if not isinstance(overrides, Mapping) or not all(isinstance(key, str) for key in overrides):
+        raise TypeError(
+            f"`{name}` maps dotted keys to values, such as {{'parameters.cl': 0.5}}; got {overrides!r}"
+        )
+    return {key: Override(value, key) for key, value in overrides.items()}
+
+
 def _bundled(model: str, flags: dict, set: Mapping | None, keys: dict, progress, **cluster) -> Result:
     """A model's bundled case, as its command runs it: the flags by the model's table, then keys."""
     from flightsim import models
     from flightsim.cases import Override, bundled_case, default_case
 
     spec = models.get(model)
-    given = {key: Override(value, key) for key, value in (set or {}).items()}
+    given = _given(set, "set")
+    if "model" in given:
+        raise TypeError(f"`set` cannot change the model ({model}); run another model's case by flightsim.run")
     for name, value in keys.items():
         dotted = name.replace("__", ".")
         if dotted in given:
@@ -362,7 +385,7 @@ def glider(
     """
     if cl is not None and sweep_cl is not None:
         raise TypeError("`cl` and `sweep_cl` exclude each other: one flight, or a sweep")
-    axis = None if sweep_cl is None else dict(zip(("start", "stop", "step"), sweep_cl, strict=True))
+    axis = None if sweep_cl is None else _named("sweep_cl", ("start", "stop", "step"), sweep_cl)
     cluster = {"scheduler": scheduler, "workers": workers}
     return _bundled("glider", {"cl": cl, "sweep_cl": axis}, set, keys, progress, **cluster)
 
@@ -431,5 +454,5 @@ def tune_pid(
     >>> r.results["meets_spec"], round(r.results["initial"]["overshoot_pct"], 3)
     (False, 17.072)
     """
-    triple = None if gains is None else dict(zip(("kp", "ki", "kd"), gains, strict=True))
+    triple = None if gains is None else _named("gains", ("kp", "ki", "kd"), gains)
     return _bundled("autopilot", {"gains": triple, "no_tune": not tune}, set, keys, progress)

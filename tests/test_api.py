@@ -67,6 +67,58 @@ def test_keywords_set_dotted_keys_and_a_key_given_twice_is_refused():
         flightsim.glider(set={"simulation.rtol": 1e-9}, simulation__rtol=1e-10)
 
 
+@pytest.mark.parametrize(
+    ("call", "words"),
+    [
+        (lambda: flightsim.glider(set=[("parameters.cl", 0.5)]), "`set` maps dotted keys to values"),
+        (lambda: flightsim.glider(set="parameters.cl=0.5"), "`set` maps dotted keys to values"),
+        (lambda: flightsim.glider(set={1: 0.5}), "`set` maps dotted keys to values"),
+        (lambda: flightsim.load(CONFIGS / "glider.yaml", [1]), "`overrides` maps dotted keys"),
+        (lambda: flightsim.glider(set={"model": "b727"}), "`set` cannot change the model (glider)"),
+        (lambda: flightsim.tune_pid(set={"model": "glider"}), "cannot change the model (autopilot)"),
+    ],
+    ids=["pairs", "text", "key-not-text", "load-list", "glider-to-b727", "tune-pid-to-glider"],
+)
+def test_overrides_that_are_no_mapping_of_keys_or_change_the_model_are_refused(call, words):
+    with pytest.raises(TypeError) as caught:
+        call()
+    assert words in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("cluster", "error", "words"),
+    [
+        ({"workers": 0}, ValueError, "`workers` must be >= 1, got 0"),
+        ({"workers": -1}, ValueError, "`workers` must be >= 1, got -1"),  # once hung, starting no worker
+        ({"workers": True}, TypeError, "a whole number, got True"),
+        ({"workers": "2"}, TypeError, "a whole number, got '2'"),
+        ({"workers": 1.5}, TypeError, "a whole number, got 1.5"),
+        ({"scheduler": 8786}, TypeError, "`scheduler` is an address such as 'tcp://10.0.0.5:8786', got 8786"),
+        ({"scheduler": "tcp://127.0.0.1:1", "workers": 2}, TypeError, "exclude each other"),
+    ],
+)
+def test_cluster_arguments_are_checked_before_any_cluster_starts(cluster, error, words):
+    with pytest.raises(error) as caught:
+        flightsim.run(CONFIGS / "glider_monte_carlo.yaml", **cluster)
+    assert words in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("call", "words"),
+    [
+        (lambda: flightsim.glider(sweep_cl="0.5:1:0.1"), "`sweep_cl` is (start, stop, step), 3 numbers"),
+        (lambda: flightsim.glider(sweep_cl=(0.5, 1)), "`sweep_cl` is (start, stop, step), 3 numbers"),
+        (lambda: flightsim.tune_pid(gains=(1, 2)), "`gains` is (kp, ki, kd), 3 numbers; got (1, 2)"),
+        (lambda: flightsim.glider(cl=[0.5]), "cl: [0.5] will not do (float() argument"),
+    ],
+    ids=["sweep-text", "sweep-two", "gains-two", "cl-list"],
+)
+def test_a_flag_argument_of_the_wrong_shape_or_type_names_the_argument(call, words):
+    with pytest.raises(TypeError) as caught:
+        call()
+    assert words in str(caught.value)
+
+
 def test_a_bad_keyword_value_names_the_argument():
     with pytest.raises(flightsim.CaseError) as caught:
         flightsim.glider(cl=-1)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import numbers
 from collections.abc import Iterator
 
 import numpy as np
@@ -137,13 +138,23 @@ def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterato
     ImportError
         Dask is not installed; the message says how to install it.
     ValueError
-        ``scheduler`` is not an address (no port, an unknown scheme).
+        ``scheduler`` is not an address (no port, an unknown scheme), or ``workers`` < 1.
     OSError
         No scheduler answers at ``scheduler`` within 15 s.
     WorkerMismatch
         A worker of the scheduler's lacks this process's flightsim, numpy or scipy version
         (:func:`check_workers`).
+    TypeError
+        Both are given, ``scheduler`` is not a string, or ``workers`` not a whole number.
     """
+    if scheduler is not None and workers is not None:
+        raise TypeError("`scheduler` and `workers` exclude each other: an existing cluster, or a local one")
+    if scheduler is not None and not isinstance(scheduler, str):
+        raise TypeError(f"`scheduler` is an address such as 'tcp://10.0.0.5:8786', got {scheduler!r}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, numbers.Integral)):
+        raise TypeError(f"`workers` is a number of worker processes, a whole number, got {workers!r}")
+    if workers is not None and workers < 1:
+        raise ValueError(f"`workers` must be >= 1, got {workers}")
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:

@@ -220,7 +220,10 @@ class Model:
             if value is None or value is False:
                 continue
             for key, convert in keys.items():
-                converted = convert(value)
+                try:
+                    converted = convert(value)
+                except TypeError as err:  # from the API (the command line has checked the type)
+                    raise TypeError(f"{option(name)}: {value!r} will not do ({err})") from None
                 if converted is not LEAVE:
                     found[key] = (converted, option(name))
         return found
