@@ -126,9 +126,13 @@ def validate(path: Path, overrides: Overrides | None = None) -> Case:
     return case
 
 
+BATCH_FILES = ("index.json", "report.html")
+"""What a batch writes in its folder beside the cases' folders: no case may take these names."""
+
+
 def load_all(files: Sequence[Path], overrides: Overrides | None = None) -> list[Loaded]:
     """Validate every file with ``overrides`` (:func:`validate`); refuse two cases that would share
-    an output folder."""
+    an output folder, and a case whose folder would be one of :data:`BATCH_FILES`."""
     loaded = []
     for path in files:
         try:
@@ -141,7 +145,19 @@ def load_all(files: Sequence[Path], overrides: Overrides | None = None) -> list[
     for item in loaded:
         if item.case is None:
             continue
-        if item.name in seen:
+        if item.name in BATCH_FILES:
+            item.case, item.error = (
+                None,
+                str(
+                    CaseError(
+                        f"`name` {item.name!r} is the file a batch writes beside its cases' folders; "
+                        "rename the case",
+                        key="name",
+                        file=str(item.path),
+                    )
+                ),
+            )
+        elif item.name in seen:
             item.case, item.error = (
                 None,
                 str(

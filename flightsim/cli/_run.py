@@ -115,6 +115,13 @@ def build(model: str, flags: dict, config: Path | None, *groups: dict):
 
     spec = models.get(model)
     overrides = merged(spec.overrides(flags, lambda name: "--" + name.replace("_", "-")), *groups)
+    if "model" in overrides:
+        raise CaseError(
+            f"`model` is this command's own ({model}); run another model's case with its own command "
+            "or `flightsim run FILE`",
+            key="model",
+            option=overrides["model"].option,
+        )
     scenario = spec.scenario(flags)
     if config is not None:
         case = load_case(config, overrides)

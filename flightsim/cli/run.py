@@ -79,7 +79,13 @@ def command(
     files, skipped_files = suite.case_files(cases)
     for path, why in skipped_files:
         click.echo(f"skipped {path}: {why}", err=True)
-    loaded = suite.load_all(files, merged(settings))
+    overrides = merged(settings)
+    if "model" in overrides:
+        why = "`model` is each case file's own; --set cannot change it"
+        raise click.BadParameter(why, param_hint="--set")
+    loaded = suite.load_all(files, overrides)
+    if junit is not None:
+        _check_junit(junit, out, [item.name for item in loaded if item.case is not None])
     verbosity = verbose - quiet
     # A run stopped before its end (Ctrl-C, SIGTERM) leaves DIR as it was.
     written = [out / item.name for item in loaded if item.case is not None]
@@ -101,6 +107,24 @@ def command(
                 results = _run(suite, chosen, out, jobs, not no_plots, fail_fast, verbosity, rendering)
         code = _finish(suite, results, skipped_files, out, junit)
     raise SystemExit(code)
+
+
+def _check_junit(junit: Path, out: Path, names: list[str]) -> None:
+    """Refuse a ``--junit`` file that the batch itself writes (``DIR/index.json``, ``DIR/report.html``,
+    anything in a case's folder): one of the two would overwrite the other. (An existing folder
+    is click's to refuse.)"""
+    from flightsim import suite
+
+    target = junit.resolve()
+    ours = [out / name for name in suite.BATCH_FILES]
+    if target in [p.resolve() for p in ours] or any(
+        target.is_relative_to((out / name).resolve()) for name in names
+    ):
+        raise click.BadParameter(
+            f"{junit} is among what the batch writes in {out} (index.json, report.html, the cases' "
+            "folders); give another path",
+            param_hint="'--junit'",
+        )
 
 
 def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity, rendering) -> list:

@@ -75,6 +75,40 @@ def test_run_refuses_two_cases_with_one_name(cli, tmp_path):
     assert result.exit_code == 2 and "'same' is also the name of" in result.stderr
 
 
+@pytest.mark.parametrize("name", ["index.json", "report.html"])
+def test_run_refuses_a_case_named_as_a_file_the_batch_writes(cli, tmp_path, name):
+    (tmp_path / "case.yaml").write_text(f"model: glider\nname: {name}\n")
+    result = cli("run", tmp_path / "case.yaml", "--no-plots")
+    assert result.exit_code == 2
+    assert f"case.yaml: `name` {name!r} is the file a batch writes beside its cases' folders" in result.stderr
+    assert files_under(tmp_path / "out") == ["index.json", "report.html"]  # nothing ran
+
+
+@pytest.mark.parametrize(
+    "junit", ["out/index.json", "out/report.html", "out/glider/summary.json", "out/glider"]
+)
+def test_run_refuses_a_junit_file_among_what_the_batch_writes(cli, tmp_path, junit):
+    result = cli("run", CONFIGS / "glider.yaml", "--no-plots", "--junit", junit)
+    assert result.exit_code == 2
+    assert f"Invalid value for '--junit': {junit} is among what the batch writes in out" in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_run_refuses_set_model_naming_the_option(cli, tmp_path):
+    result = cli("run", CONFIGS / "glider.yaml", "--set", "model=b727")
+    assert result.exit_code == 2
+    assert "Invalid value for --set: `model` is each case file's own; --set cannot change it" in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("command", [("glider",), ("b727",), ("tune-pid", "--no-tune")])
+def test_a_model_command_refuses_set_model_naming_the_option(cli, tmp_path, command):
+    result = cli(*command, "--set", "model=banana")
+    assert result.exit_code == 2
+    assert result.stderr.startswith("Error: option --set model: `model` is this command's own (")
+    assert not (tmp_path / "out").exists()
+
+
 def test_run_exit_3_on_numerical_failure(cli, tmp_path, broken_rhs):
 
     write_case(tmp_path, "nan", "  reaches_land: true\n")
