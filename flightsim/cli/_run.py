@@ -12,6 +12,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -34,15 +35,20 @@ def _terminate(signum, frame) -> None:
 
 
 class Main(click.Group):
-    """The ``flightsim`` group: Ctrl-C and SIGTERM end a run with one line and 130 / 143, and
-    output that cannot be written (``--help > /dev/full``) is one line, not a traceback."""
+    """The ``flightsim`` group: Ctrl-C and SIGTERM end a run with one line and 130 / 143, output
+    that cannot be written (``--help > /dev/full``) is one line, not a traceback, and Python's
+    warnings (numpy's overflows, a glyph a font lacks) are not printed unless asked for with
+    ``-W`` or ``PYTHONWARNINGS``: what matters of them is reported in words."""
 
     def main(self, *args, **kwargs):
         previous = None
         if threading.current_thread() is threading.main_thread():
             previous = signal.signal(signal.SIGTERM, _terminate)
         try:
-            return super().main(*args, **kwargs)
+            with warnings.catch_warnings():
+                if not sys.warnoptions:
+                    warnings.simplefilter("ignore")
+                return super().main(*args, **kwargs)
         except OSError as err:  # click handles EPIPE itself; this is ENOSPC, EIO ...
             _quiet_stdout()
             click.echo(f"Error: cannot write the output: {err.strerror or err}.", err=True)

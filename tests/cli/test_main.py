@@ -127,3 +127,22 @@ def test_sigterm_stops_run_jobs_and_its_workers(tmp_path):
     assert not (out / "index.json").exists()
     assert [p for p in out.rglob(".*.tmp")] == []  # nothing half-written
     assert not out.exists()  # the folder it made, removed with the cases it had finished
+
+
+@pytest.mark.parametrize(
+    ("args", "warning"),
+    [
+        (("tune-pid", "--gains", "1e300,0,0", "--no-tune", "--no-plots"), "RuntimeWarning"),  # numpy's
+        (("glider", "--title", "a\x01b"), "UserWarning: Glyph 1"),  # matplotlib's: no glyph for \x01
+    ],
+    ids=["numpy-overflow", "missing-glyph"],
+)
+def test_python_warnings_are_not_printed_unless_asked_for(tmp_path, args, warning):
+    def run(*python_options):
+        command = [sys.executable, *python_options, "-m", "flightsim", *args, "--out", "o"]
+        return subprocess.run(command, capture_output=True, text=True, cwd=tmp_path, timeout=120)
+
+    quiet = run()
+    assert quiet.returncode in (0, 1) and "Warning" not in quiet.stderr, quiet.stderr
+    asked = run("-W", "default")  # the warning is there to be had
+    assert warning in asked.stderr, asked.stderr
