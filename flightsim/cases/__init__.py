@@ -137,6 +137,9 @@ def _least_allowed(x: float, allowed) -> str:
     return f"{value:.3g}"
 
 
+NAME_RULE = "must be letters, digits, '_', '-' or '.', and not start with '-' or '.' (a folder name)"
+
+
 def _name_ok(name: str) -> bool:
     return bool(re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name)) and name not in {".", ".."}
 
@@ -150,9 +153,7 @@ class Case(Record):
 
     def check(self) -> None:
         if not _name_ok(self.name):
-            raise Invalid(
-                "name", f"must be letters, digits, '_', '-' or '.' (a folder name), got {self.name!r}"
-            )
+            raise Invalid("name", f"{NAME_RULE}, got {self.name!r}")
 
 
 def case_from_mapping(data: object, source: str | None, overrides: Overrides | None = None) -> Case:
@@ -214,7 +215,14 @@ def load_case(path: str | Path, overrides: Overrides | None = None) -> Case:
 
     path = Path(path)
     data = read_yaml(path)
-    if isinstance(data, Mapping) and "name" not in data:
+    if isinstance(data, Mapping) and "name" not in data:  # named after the file
+        if not _name_ok(path.stem) and "name" not in (overrides or {}):
+            raise CaseError(
+                f"the case is named after the file, {path.stem!r}, and a name {NAME_RULE}; "
+                "rename the file, or give the case a `name`",
+                key="name",
+                file=str(path),
+            )
         data = {**data, "name": path.stem}
     return case_from_mapping(data, str(path), overrides)
 

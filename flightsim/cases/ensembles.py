@@ -40,13 +40,22 @@ class Axis:
 
     @classmethod
     def from_yaml(cls, value: object, path: tuple[str, ...]) -> Axis:
-        if isinstance(value, list):
-            return cls(convert(tuple[float, ...], value, path))
         if isinstance(value, Mapping) and set(value) == {"values"}:
-            return cls(convert(tuple[float, ...], value["values"], (*path, "values")))
-        if not isinstance(value, Mapping) or set(value) != {"start", "stop", "step"}:
+            value, path = value["values"], (*path, "values")
+        if isinstance(value, list | tuple):
+            values = convert(tuple[float, ...], list(value), path)
+            if not values:
+                raise Invalid(path, "must hold at least one value, got an empty list")
+            return cls(values)
+        ranged = ("start", "stop", "step")
+        if isinstance(value, Mapping) and set(value) & set(ranged):
+            if extra := [str(k) for k in value if k not in ranged]:
+                raise Invalid((*path, extra[0]), "is not a key of a range (start, stop, step)")
+            if missing := ", ".join(f"`{k}`" for k in ranged if k not in value):
+                raise Invalid(path, f"is a range without {missing}; a range gives start, stop and step")
+        if not isinstance(value, Mapping) or set(value) != set(ranged):
             raise Invalid(path, f"must be {{start, stop, step}} or a list of values, got {describe(value)}")
-        start, stop, step = (convert(float, value[k], (*path, k)) for k in ("start", "stop", "step"))
+        start, stop, step = (convert(float, value[k], (*path, k)) for k in ranged)
         return cls.from_range(start, stop, step, path)
 
     @classmethod

@@ -45,6 +45,9 @@ def key_values(prefix: str, option: str, example: str):
             key = key.strip()
             if not equals or not key or not text.strip():
                 raise click.BadParameter(f"expected KEY=VALUE, for example {example}, got {_short(item)}")
+            if not all(part.strip() for part in key.split(".")):
+                why = "is not a dotted key: a part between its dots is empty"
+                raise click.BadParameter(f"{_short(key)} {why} (for example {example})")
             try:
                 value = parse_yaml(text, source=f"{option} {key}")
             except CaseError as err:

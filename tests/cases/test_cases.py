@@ -77,7 +77,17 @@ def test_records_are_frozen_and_self_checking():
         ),
         (
             {"sweep": {"cl": {"start": 0.5, "stop": 1}}},
-            r"`sweep\.cl` must be \{start, stop, step\} or a list",
+            r"`sweep\.cl` is a range without `step`; a range gives start, stop and step",
+        ),
+        (
+            {"sweep": {"cl": {"start": 0.5, "stop": 1, "stp": 0.1}}},
+            r"`sweep\.cl\.stp` is not a key of a range \(start, stop, step\)",
+        ),
+        ({"sweep": {"cl": []}}, r"`sweep\.cl` must hold at least one value, got an empty list"),
+        ({"sweep": {"cl": {"values": []}}}, r"`sweep\.cl\.values` must hold at least one value"),
+        (
+            {"sweep": {"cl": 3}},
+            r"`sweep\.cl` must be \{start, stop, step\} or a list of values, got 3",
         ),
         (
             {"sweep": {"cdo": [0.1, 0.2]}},
@@ -184,6 +194,18 @@ def test_top_level_must_be_a_mapping():
 def test_override_errors_name_the_option():
     with pytest.raises(CaseError, match=r"^option --cl: `parameters\.cl` must be > 0, got -1\.$"):
         default_case("glider", {"parameters.cl": Override(-1.0, "--cl")})
+
+
+@pytest.mark.parametrize("stem", ["my case", ".hidden", "-k"])
+def test_a_file_name_that_cannot_name_the_case_says_so(tmp_path, stem):
+    path = tmp_path / f"{stem}.yaml"
+    path.write_text("model: glider\n")
+    with pytest.raises(CaseError) as caught:
+        load_case(path)
+    assert caught.value.key == "name" and caught.value.file == str(path)
+    assert f"the case is named after the file, {stem!r}, and a name must be letters" in str(caught.value)
+    assert "rename the file, or give the case a `name`" in str(caught.value)
+    assert load_case(path, {"name": Override("fine", "--set name")}).name == "fine"
 
 
 def test_file_name_defaults_from_stem_and_round_trips(tmp_path):

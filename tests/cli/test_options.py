@@ -45,6 +45,8 @@ def test_set_overrides_any_key_with_a_yaml_value(cli, tmp_path):
         ("initial.hh=3", "option --set initial.hh: `initial.hh` is not a known key"),
         ("x", "expected KEY=VALUE"),
         ("x=[1", "is not valid YAML"),
+        (".cl=1", "'.cl' is not a dotted key: a part between its dots is empty"),
+        ("simulation..rtol=1", "'simulation..rtol' is not a dotted key"),
     ],
 )
 def test_bad_set_exits_2(cli, tmp_path, item, message):

@@ -103,7 +103,8 @@ def test_dispersion_statistics_agree_with_its_own_table(cli, tmp_path):
             "sweep={cll: [1]}",
             "`sweep.cll` is not a number of parameters or initial; did you mean `parameters.cl`?",
         ),
-        ("sweep={cl: {start: 1, stop: 2}}", "`sweep.cl` must be {start, stop, step} or a list"),
+        ("sweep={cl: {start: 1, stop: 2}}", "`sweep.cl` is a range without `step`"),
+        ("sweep={cl: {begin: 1}}", "`sweep.cl` must be {start, stop, step} or a list of values"),
         ("sweep={cl: [1], result: height}", "`sweep.result` is not a result of a glider batch"),
         ("dispersion={n: 10, cl: {dist: normal, mean: 0.9}}", "`dispersion.cl.std` is missing"),
         (
