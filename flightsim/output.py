@@ -250,11 +250,21 @@ def _file_mode() -> int:
 _FILE_MODE = _file_mode()
 
 
+def _temporary(folder: Path, name: str) -> tuple[int, str]:
+    """A new temporary file beside ``folder / name`` (its descriptor and path); a failure is the
+    OSError of ``folder / name``, the file the user asked for, not of the temporary name."""
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")
+    except OSError as err:
+        raise OSError(err.errno, err.strerror, str(folder / name)) from None
+    os.chmod(tmp, _FILE_MODE)
+    return fd, tmp
+
+
 def atomic_write(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.chmod(tmp, _FILE_MODE)
+    fd, tmp = _temporary(path.parent, path.name)
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
@@ -297,9 +307,8 @@ class Outputs:
     def _stage(self, name: str) -> Path:
         if name in self._staged:
             raise ValueError(f"`{name}` is written twice in one run")
-        fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=f".{name}.", suffix=".tmp")
+        fd, tmp = _temporary(self.folder, name)
         os.close(fd)
-        os.chmod(tmp, _FILE_MODE)
         self._staged[name] = Path(tmp)
         return Path(tmp)
 

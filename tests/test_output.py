@@ -63,6 +63,22 @@ def test_atomic_write_replaces_and_leaves_no_temporary(tmp_path):
     assert files_under(tmp_path) == ["f.txt"]
 
 
+def test_a_file_that_cannot_be_made_is_named_as_asked_not_by_its_temporary(tmp_path, monkeypatch):
+    import tempfile
+
+    def refuse(dir, prefix, suffix):
+        raise PermissionError(13, "Permission denied", f"{dir}/{prefix}x1y2z3{suffix}")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    with pytest.raises(PermissionError) as caught:
+        atomic_write(tmp_path / "index.json", b"{}")
+    assert caught.value.filename == str(tmp_path / "index.json")
+    with pytest.raises(PermissionError) as caught, Outputs(tmp_path / "run") as out:
+        out.write_text("summary.json", "{}")
+    assert caught.value.filename == str(tmp_path / "run" / "summary.json")
+    assert caught.value.strerror == "Permission denied"
+
+
 def test_outputs_commit_all_files_together(tmp_path):
     folder = tmp_path / "a" / "b"
     with Outputs(folder) as out:
