@@ -145,32 +145,16 @@ def load_all(files: Sequence[Path], overrides: Overrides | None = None) -> list[
     for item in loaded:
         if item.case is None:
             continue
+        why = None
         if item.name in BATCH_FILES:
-            item.case, item.error = (
-                None,
-                str(
-                    CaseError(
-                        f"`name` {item.name!r} is the file a batch writes beside its cases' folders; "
-                        "rename the case",
-                        key="name",
-                        file=str(item.path),
-                    )
-                ),
-            )
+            why = "is the file a batch writes beside its cases' folders; rename the case"
         elif item.name in seen:
-            item.case, item.error = (
-                None,
-                str(
-                    CaseError(
-                        f"`name` {item.name!r} is also the name of {seen[item.name]}; "
-                        "each case needs its own output folder",
-                        key="name",
-                        file=str(item.path),
-                    )
-                ),
-            )
+            why = f"is also the name of {seen[item.name]}; each case needs its own output folder"
         else:
             seen[item.name] = item.path
+        if why is not None:
+            error = CaseError(f"`name` {item.name!r} {why}", key="name", file=str(item.path))
+            item.case, item.error = None, str(error)
     return loaded
 
 
