@@ -19,7 +19,7 @@ True
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 __all__ = ["Result", "b727", "glider", "linearize", "load", "run", "to_control", "tune_pid"]
@@ -304,11 +304,15 @@ def run(
 
 
 def _named(argument: str, names: tuple[str, ...], values) -> dict:
-    """``values`` (a sequence of ``len(names)`` numbers) keyed by ``names``; else a TypeError naming
-    the ``argument``."""
-    if isinstance(values, str | bytes) or not isinstance(values, Sequence) or len(values) != len(names):
+    """``values`` (``len(names)`` numbers: a tuple, a list, an array) keyed by ``names``; else a
+    TypeError naming the ``argument``."""
+    try:
+        given = () if isinstance(values, str | bytes | Mapping) else tuple(values)  # a list, an array
+    except TypeError:
+        given = ()
+    if len(given) != len(names):
         raise TypeError(f"`{argument}` is ({', '.join(names)}), {len(names)} numbers; got {values!r}")
-    return dict(zip(names, values, strict=True))
+    return dict(zip(names, given, strict=True))
 
 
 def _given(overrides: Mapping | None, name: str) -> dict:
@@ -331,13 +335,13 @@ def _bundled(model: str, flags: dict, set: Mapping | None, keys: dict, progress,
 
     spec = models.get(model)
     given = _given(set, "set")
-    if "model" in given:
-        raise TypeError(f"`set` cannot change the model ({model}); run another model's case by flightsim.run")
     for name, value in keys.items():
         dotted = name.replace("__", ".")
         if dotted in given:
             raise TypeError(f"`{dotted}` is given twice, as `set` and as the keyword {name}")
         given[dotted] = Override(value, name)
+    if "model" in given and given["model"].value != model:
+        raise TypeError(f"`model` cannot change from {model} here; run another model's case by flightsim.run")
     for key, (value, option) in spec.overrides(flags, str).items():
         if key in given:
             raise TypeError(f"{option} and {given[key].option} both set `{key}`; give one of them")

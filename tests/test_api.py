@@ -74,10 +74,11 @@ def test_keywords_set_dotted_keys_and_a_key_given_twice_is_refused():
         (lambda: flightsim.glider(set="parameters.cl=0.5"), "`set` maps dotted keys to values"),
         (lambda: flightsim.glider(set={1: 0.5}), "`set` maps dotted keys to values"),
         (lambda: flightsim.load(CONFIGS / "glider.yaml", [1]), "`overrides` maps dotted keys"),
-        (lambda: flightsim.glider(set={"model": "b727"}), "`set` cannot change the model (glider)"),
-        (lambda: flightsim.tune_pid(set={"model": "glider"}), "cannot change the model (autopilot)"),
+        (lambda: flightsim.glider(set={"model": "b727"}), "`model` cannot change from glider here"),
+        (lambda: flightsim.tune_pid(set={"model": "glider"}), "`model` cannot change from autopilot here"),
+        (lambda: flightsim.b727(model="glider"), "`model` cannot change from b727 here"),
     ],
-    ids=["pairs", "text", "key-not-text", "load-list", "glider-to-b727", "tune-pid-to-glider"],
+    ids=["pairs", "text", "key-not-text", "load-list", "glider-to-b727", "tune-pid-to-glider", "keyword"],
 )
 def test_overrides_that_are_no_mapping_of_keys_or_change_the_model_are_refused(call, words):
     with pytest.raises(TypeError) as caught:
@@ -101,6 +102,12 @@ def test_cluster_arguments_are_checked_before_any_cluster_starts(cluster, error,
     with pytest.raises(error) as caught:
         flightsim.run(CONFIGS / "glider_monte_carlo.yaml", **cluster)
     assert words in str(caught.value)
+
+
+def test_sequence_arguments_take_lists_and_arrays_and_set_may_name_the_model_itself():
+    by_tuple = flightsim.glider(sweep_cl=(0.8, 1.0, 0.1)).results["best_cl"]
+    assert flightsim.glider(sweep_cl=np.array([0.8, 1.0, 0.1])).results["best_cl"] == by_tuple
+    assert flightsim.glider(sweep_cl=[0.8, 1.0, 0.1], set={"model": "glider"}).results["best_cl"] == by_tuple
 
 
 @pytest.mark.parametrize(
