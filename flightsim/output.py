@@ -250,13 +250,17 @@ def _file_mode() -> int:
 _FILE_MODE = _file_mode()
 
 
+def _named_as(err: OSError, path: Path) -> OSError:
+    """``err`` of the file the user asked for, ``path``, not of its temporary's name."""
+    return OSError(err.errno, err.strerror, str(path))
+
+
 def _temporary(folder: Path, name: str) -> tuple[int, str]:
-    """A new temporary file beside ``folder / name`` (its descriptor and path); a failure is the
-    OSError of ``folder / name``, the file the user asked for, not of the temporary name."""
+    """A new temporary file beside ``folder / name`` (its descriptor and path)."""
     try:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")
     except OSError as err:
-        raise OSError(err.errno, err.strerror, str(folder / name)) from None
+        raise _named_as(err, folder / name) from None
     os.chmod(tmp, _FILE_MODE)
     return fd, tmp
 
@@ -269,8 +273,10 @@ def atomic_write(path: str | Path, data: bytes) -> None:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(err, OSError):
+            raise _named_as(err, path) from None
         raise
 
 
@@ -301,8 +307,11 @@ class Outputs:
     def __exit__(self, kind: type | None, error: BaseException | None, tb: TracebackType | None) -> None:
         if kind is None:
             self.commit()
-        else:
-            self.discard()
+            return
+        finals = {str(tmp): self.folder / name for name, tmp in self._staged.items()}
+        self.discard()
+        if isinstance(error, OSError) and error.filename in finals:  # writing a staged file
+            raise _named_as(error, finals[error.filename]) from None
 
     def _stage(self, name: str) -> Path:
         if name in self._staged:
@@ -376,11 +385,15 @@ class Outputs:
 
     def commit(self) -> list[Path]:
         """Rename every staged file into place; return their final paths."""
-        for name, tmp in self._staged.items():
+        for name, tmp in list(self._staged.items()):
             final = self.folder / name
-            os.replace(tmp, final)
+            try:
+                os.replace(tmp, final)
+            except OSError as err:
+                self.discard()  # the temporaries not yet renamed
+                raise _named_as(err, final) from None
             self.written.append(final)
-        self._staged.clear()
+            del self._staged[name]
         return self.written
 
     def discard(self) -> None:

@@ -79,6 +79,37 @@ def test_a_file_that_cannot_be_made_is_named_as_asked_not_by_its_temporary(tmp_p
     assert caught.value.strerror == "Permission denied"
 
 
+def test_a_file_that_cannot_be_written_or_renamed_is_named_as_asked(tmp_path, monkeypatch):
+    import os
+
+    real_fdopen = os.fdopen
+
+    class Full(io.RawIOBase):  # a disk that is full: the write's error has no file name
+        def __init__(self, fd, mode):
+            self.fd = fd
+
+        def write(self, data):
+            raise OSError(28, "No space left on device")
+
+        def close(self):
+            os.close(self.fd)
+
+    monkeypatch.setattr(os, "fdopen", Full)
+    with pytest.raises(OSError) as caught:
+        atomic_write(tmp_path / "index.json", b"{}")
+    monkeypatch.setattr(os, "fdopen", real_fdopen)
+    assert caught.value.filename == str(tmp_path / "index.json") and files_under(tmp_path) == []
+
+    def refuse(source, target):
+        raise IsADirectoryError(21, "Is a directory", source, None, target)
+
+    monkeypatch.setattr(os, "replace", refuse)
+    with pytest.raises(IsADirectoryError) as caught, Outputs(tmp_path / "run") as out:
+        out.write_text("summary.json", "{}")
+    assert caught.value.filename == str(tmp_path / "run" / "summary.json")
+    assert not (tmp_path / "run").exists()  # no temporary left, the folder it made removed
+
+
 def test_outputs_commit_all_files_together(tmp_path):
     folder = tmp_path / "a" / "b"
     with Outputs(folder) as out:
