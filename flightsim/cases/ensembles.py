@@ -42,6 +42,8 @@ class Axis:
     def from_yaml(cls, value: object, path: tuple[str, ...]) -> Axis:
         if isinstance(value, Mapping) and set(value) == {"values"}:
             value, path = value["values"], (*path, "values")
+            if not isinstance(value, list | tuple):
+                raise Invalid(path, f"must be a list of values, got {describe(value)}")
         if isinstance(value, list | tuple):
             values = convert(tuple[float, ...], list(value), path)
             if not values:

@@ -85,6 +85,11 @@ def test_records_are_frozen_and_self_checking():
         ),
         ({"sweep": {"cl": []}}, r"`sweep\.cl` must hold at least one value, got an empty list"),
         ({"sweep": {"cl": {"values": []}}}, r"`sweep\.cl\.values` must hold at least one value"),
+        ({"sweep": {"cl": {"values": 5}}}, r"`sweep\.cl\.values` must be a list of values, got 5"),
+        (
+            {"sweep": {"cl": {"values": {"start": 0.8, "stop": 0.9, "step": 0.1}}}},
+            r"`sweep\.cl\.values` must be a list of values, got a mapping",
+        ),
         (
             {"sweep": {"cl": 3}},
             r"`sweep\.cl` must be \{start, stop, step\} or a list of values, got 3",
