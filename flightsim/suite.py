@@ -95,7 +95,9 @@ def case_files(paths: Sequence[str | Path]) -> tuple[list[Path], list[tuple[Path
     files, skipped = [], []
     for path in map(Path, paths):
         if path.is_dir():
-            found = sorted(p for p in path.iterdir() if p.suffix in SUFFIXES and p.is_file())
+            found = sorted(
+                p for p in path.iterdir() if p.suffix in SUFFIXES and p.is_file() and not _is_hidden(p)
+            )
             if not found:
                 raise CaseError("the folder holds no *.yaml or *.yml case files", file=str(path))
             files += found
@@ -107,9 +109,14 @@ def case_files(paths: Sequence[str | Path]) -> tuple[list[Path], list[tuple[Path
     return list(dict.fromkeys(files)), [(p, why) for p, why in skipped if why]
 
 
+def _is_hidden(path: Path) -> bool:
+    """A hidden file (.gitkeep, an editor's swap file, a tool's .pre-commit-config.yaml)."""
+    return path.name.startswith(".")
+
+
 def _why_skipped(path: Path) -> str | None:
-    if path.name.startswith("."):
-        return None  # hidden files (.gitkeep, editor swap files) are skipped quietly
+    if _is_hidden(path):
+        return None  # skipped quietly
     if path.is_dir():
         return "a folder (folders are not searched recursively)"
     return "not a *.yaml or *.yml file"

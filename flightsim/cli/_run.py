@@ -121,7 +121,7 @@ def build(model: str, flags: dict, config: Path | None, *groups: dict):
 
     spec = models.get(model)
     overrides = merged(spec.overrides(flags, lambda name: "--" + name.replace("_", "-")), *groups)
-    if "model" in overrides:
+    if "model" in overrides and overrides["model"].value != model:
         raise CaseError(
             f"`model` is this command's own ({model}); run another model's case with its own command "
             "or `flightsim run FILE`",
@@ -180,7 +180,7 @@ def cluster(scheduler: str | None, workers: int | None) -> Iterator[None]:
             fail(str(err), EXIT_BAD_INPUT)
         except (OSError, TimeoutError) as err:
             fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
-        except ValueError as err:  # not an address at all
+        except (ValueError, TypeError) as err:  # not an address this process can reach by itself
             fail(f"--scheduler {scheduler}: {err}.", EXIT_BAD_INPUT)
         with stack:
             yield

@@ -79,17 +79,13 @@ def command(
     files, skipped_files = suite.case_files(cases)
     for path, why in skipped_files:
         click.echo(f"skipped {path}: {why}", err=True)
-    overrides = merged(settings)
-    if "model" in overrides:
-        why = "`model` is each case file's own; --set cannot change it"
-        raise click.BadParameter(why, param_hint="--set")
-    loaded = suite.load_all(files, overrides)
+    loaded = suite.load_all(files, merged(settings))
     if junit is not None:
         _check_junit(junit, out, [item.name for item in loaded if item.case is not None])
     verbosity = verbose - quiet
     # A run stopped before its end (Ctrl-C, SIGTERM) leaves DIR as it was.
     written = [out / item.name for item in loaded if item.case is not None]
-    written += [out / "index.json", out / "report.html", *([junit] if junit else [])]
+    written += [out / name for name in suite.BATCH_FILES] + ([junit] if junit else [])
     with suite.restoring(written):
         if any(item.error for item in loaded):
             results = [
@@ -110,19 +106,20 @@ def command(
 
 
 def _check_junit(junit: Path, out: Path, names: list[str]) -> None:
-    """Refuse a ``--junit`` file that the batch itself writes (``DIR/index.json``, ``DIR/report.html``,
-    anything in a case's folder): one of the two would overwrite the other. (An existing folder
-    is click's to refuse.)"""
+    """Refuse a ``--junit`` file that is ``DIR`` (or above it) or that the batch itself writes
+    (``DIR/index.json``, ``DIR/report.html``, anything in a case's folder): one would overwrite
+    the other. (An existing folder is click's to refuse.)"""
     from flightsim import suite
 
-    target = junit.resolve()
-    ours = [out / name for name in suite.BATCH_FILES]
-    if target in [p.resolve() for p in ours] or any(
-        target.is_relative_to((out / name).resolve()) for name in names
-    ):
+    target, folder = Path(os.path.realpath(junit)), Path(os.path.realpath(out))  # realpath: no loop error
+    ours = [folder / name for name in (*suite.BATCH_FILES, *names)]
+    if folder.is_relative_to(target):
+        why = f"is the batch's folder {out}, or above it; give a file"
+        raise click.BadParameter(f"{junit} {why}", param_hint="'--junit'")
+    if any(target.is_relative_to(path) for path in ours):
         raise click.BadParameter(
-            f"{junit} is among what the batch writes in {out} (index.json, report.html, the cases' "
-            "folders); give another path",
+            f"{junit} is among what the batch writes in {out} ({', '.join(suite.BATCH_FILES)}, the "
+            "cases' folders); give another path",
             param_hint="'--junit'",
         )
 

@@ -175,7 +175,8 @@ def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterato
     else:
         try:
             client = Client(scheduler, timeout="15s")
-        except ValueError as err:  # Dask's words for a malformed address: no port, an unknown scheme
+        except (ValueError, TypeError) as err:  # Dask's words for a malformed address: no port, an
+            # unknown scheme (ValueError), a scheme that needs more than an address, as tls:// (TypeError)
             raise ValueError(
                 f"not the address of a Dask scheduler ({err}); one reads like tcp://10.0.0.5:8786"
             ) from None

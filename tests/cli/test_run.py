@@ -85,24 +85,42 @@ def test_run_refuses_a_case_named_as_a_file_the_batch_writes(cli, tmp_path, name
 
 
 @pytest.mark.parametrize(
-    "junit", ["out/index.json", "out/report.html", "out/glider/summary.json", "out/glider"]
+    ("junit", "out", "words"),
+    [
+        ("out/index.json", "out", "is among what the batch writes in out (index.json, report.html"),
+        ("out/report.html", "out", "is among what the batch writes in out"),
+        ("out/glider/summary.json", "out", "is among what the batch writes in out"),
+        ("out/glider", "out", "is among what the batch writes in out"),
+        ("{tmp}/out/index.json", "out", "is among what the batch writes in out"),  # absolute, relative
+        ("out", "out", "is the batch's folder out, or above it; give a file"),  # not made yet
+        ("out", "out/sub", "is the batch's folder out/sub, or above it"),
+    ],
 )
-def test_run_refuses_a_junit_file_among_what_the_batch_writes(cli, tmp_path, junit):
-    result = cli("run", CONFIGS / "glider.yaml", "--no-plots", "--junit", junit)
+def test_run_refuses_a_junit_file_among_what_the_batch_writes(cli, tmp_path, junit, out, words):
+    junit = junit.format(tmp=tmp_path)
+    result = cli("run", CONFIGS / "glider.yaml", "--no-plots", "--out", out, "--junit", junit)
     assert result.exit_code == 2
-    assert f"Invalid value for '--junit': {junit} is among what the batch writes in out" in result.stderr
+    assert f"Invalid value for '--junit': {junit} {words}" in result.stderr
     assert not (tmp_path / "out").exists()
 
 
-def test_run_refuses_set_model_naming_the_option(cli, tmp_path):
-    result = cli("run", CONFIGS / "glider.yaml", "--set", "model=b727")
-    assert result.exit_code == 2
-    assert "Invalid value for --set: `model` is each case file's own; --set cannot change it" in result.stderr
-    assert not (tmp_path / "out").exists()
+def test_a_junit_path_that_is_a_symlink_loop_is_replaced_by_the_file(cli, tmp_path):
+    (tmp_path / "loop").symlink_to("loop")  # Path.resolve() raises on it; the check must not
+    result = cli("run", CONFIGS / "glider.yaml", "--no-plots", "--junit", "loop")
+    assert result.exit_code == 0, result.output
+    assert not (tmp_path / "loop").is_symlink() and "<testsuites" in (tmp_path / "loop").read_text()
+
+
+def test_set_model_gives_a_case_file_without_one_its_model(cli, tmp_path):
+    (tmp_path / "bare.yaml").write_text("parameters: {cl: 0.8}\n")
+    assert cli("run", tmp_path / "bare.yaml", "--no-plots").exit_code == 2  # `model` is missing
+    result = cli("run", tmp_path / "bare.yaml", "--no-plots", "--set", "model=glider")
+    assert result.exit_code == 0, result.output
+    assert cli("glider", "--config", tmp_path / "bare.yaml", "--set", "model=glider").exit_code == 0
 
 
 @pytest.mark.parametrize("command", [("glider",), ("b727",), ("tune-pid", "--no-tune")])
-def test_a_model_command_refuses_set_model_naming_the_option(cli, tmp_path, command):
+def test_a_model_command_refuses_set_model_of_another_naming_the_option(cli, tmp_path, command):
     result = cli(*command, "--set", "model=banana")
     assert result.exit_code == 2
     assert result.stderr.startswith("Error: option --set model: `model` is this command's own (")
@@ -192,6 +210,7 @@ def test_yml_files_are_read_and_other_files_named_as_skipped(cli, tmp_path):
     (tmp_path / "b.yml").write_text("model: glider\nsimulation: {output_step: 1.0}\n")
     (tmp_path / "notes.txt").write_text("not a case\n")
     (tmp_path / ".hidden.swp").write_text("")
+    (tmp_path / ".pre-commit-config.yaml").write_text("repos: []\n")  # hidden: not a case, not named
     result = cli("run", tmp_path, "--no-plots")
     assert result.exit_code == 0
     assert [line[:6] for line in result.stdout.splitlines()[:2]] == ["PASS a", "PASS b"]

@@ -181,6 +181,7 @@ def test_a_scheduler_that_does_not_answer_is_bad_input(tmp_path):
     [
         ("nonsense", "missing port number in address 'nonsense'"),
         ("foo://127.0.0.1:1", "unknown address scheme 'foo'"),
+        ("tls://127.0.0.1:1", ""),  # Dask's TypeError: TLS needs a security configuration
     ],
 )
 def test_a_scheduler_address_that_is_no_address_is_bad_input(tmp_path, address, dask_says):
