@@ -347,20 +347,20 @@ class _PaceMarks:
     def judge(self, batch: Batch, method: str) -> None:
         """Stop the cases whose last window's pace cannot reach their end within the budget."""
         cases = batch.idx
-        (due,) = np.nonzero(batch.nfev[cases] - self.nfev[cases] >= pace.WINDOW)
+        (due,) = np.nonzero(batch.evaluations - self.nfev[cases] >= pace.WINDOW)
         if not due.size:
             return
         ran_away = np.zeros(cases.size, dtype=bool)
         for k in due:
             case, t = cases[k], float(batch.t[k])
             if self.nfev[case]:
-                nfev = int(batch.nfev[case])
+                nfev = int(batch.evaluations[k])
                 window, advanced = nfev - int(self.nfev[case]), t - float(self.t[case])
                 why = pace.runaway(nfev, window, advanced, t, float(batch.ends[case]), method)
                 if why is not None:
                     batch._fail(np.array([k]), why)
                     ran_away[k] = True
-            self.nfev[case], self.t[case] = batch.nfev[case], t
+            self.nfev[case], self.t[case] = batch.evaluations[k], t
         if ran_away.any():
             batch._retire(ran_away)
 

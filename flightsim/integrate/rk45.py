@@ -170,8 +170,10 @@ class Batch(Outcomes):
 
     Arrays of the active set run in step: ``idx`` (global case numbers), ``t``, ``y``, ``f``
     (derivative at ``t``), ``h_abs`` (next step size), ``rejected`` (the current step was
-    rejected once: scipy then forbids growth), ``g`` (event functions at ``t``) and ``stop``
-    (the column of ``stops`` holding the case's next switching time or its end).
+    rejected once: scipy then forbids growth), ``g`` (event functions at ``t``), ``stop`` (the
+    column of ``stops`` holding the case's next switching time or its end), and ``evaluations``
+    and ``steps``, each case's counts so far (copied to ``nfev`` and ``n_steps`` as it leaves).
+    ``attempts`` counts the calls of :meth:`step`: no case has taken more steps.
     """
 
     def __init__(self, rhs, params, events, settings, stops, ends):
@@ -239,7 +241,7 @@ class Batch(Outcomes):
         self._changed()
         cases = self.idx[j]
         p = take(self.p, j, self.idx.size)
-        self.nfev[cases] += 2  # this derivative and one more inside initial_step
+        self.evaluations[j] += 2  # this derivative and one more inside initial_step
         self.f[:, j] = self.rhs(self.t[j], self.y[:, j], p)  # right of the switch
         bound = self.bounds[cases, self.stop[j]]
         self.h_abs[j] = initial_step(
@@ -256,6 +258,8 @@ class Batch(Outcomes):
         self.t, self.y = np.full(n, float(t0)), y0.copy()
         self.f, self.h_abs = np.empty_like(y0), np.empty(n)
         self.rejected, self.stop = np.zeros(n, dtype=bool), np.zeros(n, dtype=int)
+        self.evaluations, self.steps = np.zeros(n, dtype=int), np.zeros(n, dtype=int)
+        self.attempts = 0
         self._changed()
         with np.errstate(all="ignore"):
             self._restart(np.arange(n))
@@ -279,17 +283,24 @@ class Batch(Outcomes):
 
     def _retire(self, ended: np.ndarray) -> None:
         """Drop the ``ended`` cases from the active set; the last one out settles the events."""
+        leaving = self.idx[ended]
+        self.nfev[leaving], self.n_steps[leaving] = self.evaluations[ended], self.steps[ended]
         keep = ~ended
         self.p = take(self.params, self.idx[keep], self.ends.size)
         self.idx, self.t, self.y, self.f = self.idx[keep], self.t[keep], self.y[:, keep], self.f[:, keep]
         self.h_abs, self.rejected, self.stop = self.h_abs[keep], self.rejected[keep], self.stop[keep]
+        self.evaluations, self.steps = self.evaluations[keep], self.steps[keep]
         self.g = self.g[:, keep]
         self._changed()
         if not self.idx.size:
             self.settle()
 
     def step(self) -> None:
-        """One attempt for every active case (scipy's RK45 `_step_impl`, case by case)."""
+        """One attempt for every active case (scipy's RK45 `_step_impl`, case by case).
+
+        The usual step takes the short way past each rare condition: every stage and new state
+        finite, no step below its minimum, no case near the step limit, no event crossed.
+        """
         with np.errstate(all="ignore"):
             t, y = self.t, self.y
             # scipy's 10 * |nextafter(t, inf) - t|: the spacing of t, where no time is negative
@@ -301,16 +312,21 @@ class Batch(Outcomes):
             h_abs = np.where(fresh & (h_abs < min_step), min_step, h_abs)
             bound = self._bound()
             t_new = np.minimum(t + h_abs, bound)
-            h = t_new - t
+            h = t_new - t  # >= 0: the batch runs forward only
             y_new, K, err = attempt(self._fun(), t, y, self.f, h)
-            self.nfev[self.idx] += N_STAGES
+            self.evaluations += N_STAGES
+            self.attempts += 1
             error_norm = rms(err / (self.atol + np.maximum(np.abs(y), np.abs(y_new)) * self.rtol))
-            finite = np.isfinite(K).all(axis=(0, 1)) & np.isfinite(y_new).all(axis=0)
+            finite = np.True_  # the usual step: one test of the whole batch, not one of each case
+            if not (np.isfinite(K).all() and np.isfinite(y_new).all()):
+                finite = np.isfinite(K).all(axis=(0, 1)) & np.isfinite(y_new).all(axis=0)
             accepted = finite & (error_norm < 1)
-            self.h_abs = np.abs(h) * step_factor(error_norm, self.rejected)
+            self.h_abs = h * step_factor(error_norm, self.rejected)
             collapsed = finite & ~accepted & (self.h_abs < min_step)
             self.rejected = ~accepted
-            too_long = self.n_steps[self.idx] >= MAX_EVALUATIONS // 6
+            too_long = np.False_  # no case can have taken more steps than the batch's attempts
+            if self.attempts >= MAX_EVALUATIONS // 6:
+                too_long = self.steps >= MAX_EVALUATIONS // 6
             ended = ~finite | collapsed | too_long
             if ended.any():
                 self._fail(np.flatnonzero(~finite), "the state or its derivative became non-finite")
@@ -318,15 +334,16 @@ class Batch(Outcomes):
                 self._fail(np.flatnonzero(too_long), f"took more than {MAX_EVALUATIONS:,} evaluations")
 
             # Accepted steps move on (masks, not index copies: nearly every case is accepted).
-            self.n_steps[self.idx] += accepted
+            self.steps += accepted
             self.t = np.where(accepted, t_new, t)
             self.y = np.where(accepted, y_new, y)
             self.f = np.where(accepted, K[-1], self.f)
             stopped = self._locate_events(accepted, t, y, h, K)
 
-            ended |= stopped
-            reached = accepted & (t_new >= bound) & ~stopped
+            reached = accepted & (t_new >= bound)
             if reached.any():  # at the end, or at a switching time
+                if stopped is not None:
+                    reached &= ~stopped
                 at_end = reached & (bound >= self.ends[self.idx])
                 self.t_end[self.idx[at_end]] = self.t[at_end]
                 self.final[:, self.idx[at_end]] = self.y[:, at_end]
@@ -335,11 +352,14 @@ class Batch(Outcomes):
                 if switch.size:
                     self.stop[switch] += 1
                     self._restart(switch)
+        if stopped is not None:
+            ended |= stopped
         if ended.any():
             self._retire(ended)
 
-    def _locate_events(self, accepted, t_old, y_old, h, K) -> np.ndarray:
-        """Note the crossings inside the accepted steps; True where a terminal one ends the case.
+    def _locate_events(self, accepted, t_old, y_old, h, K) -> np.ndarray | None:
+        """Note the crossings inside the accepted steps; True where a terminal one ends the case
+        (None: no case changed sign).
 
         scipy's rules: a crossing counts when ``g`` goes from <= 0 to >= 0 (up) or the reverse
         (down) as ``direction`` asks; roots lie on the step's dense output; crossings after a
@@ -348,13 +368,14 @@ class Batch(Outcomes):
         :meth:`settle`: a root-finding pass costs the interpreter about the same for one case as
         for thousands, and a small batch would otherwise pay one for nearly every step.
         """
-        stopped = np.zeros(accepted.size, dtype=bool)
         if not self.events:
-            return stopped
-        g_old, g_new = self.g, self._events_at(self.t, self.y, slice(None))
-        self.g = np.where(accepted, g_new, g_old)
-        if not (accepted & ~(g_old * g_new > 0)).any():  # most steps: no sign change (a NaN passes)
-            return stopped
+            return None
+        # A rejected case is where it was: its g_new is its g_old, bit for bit.
+        g_old = self.g
+        self.g = g_new = self._events_at(self.t, self.y, slice(None))
+        if (g_old * g_new > 0).all():  # most steps: no sign changes, no zeros (a NaN goes on)
+            return None
+        stopped = np.zeros(accepted.size, dtype=bool)
         up = accepted & (g_old <= 0) & (g_new >= 0)
         down = accepted & (g_old >= 0) & (g_new <= 0)
         cross = (up & self.upward) | (down & self.downward)  # as each event's direction asks
