@@ -194,7 +194,9 @@ class Batch(Outcomes):
     def _fun(self, j: np.ndarray | None = None) -> Callable:
         """The right-hand side of active cases ``j`` (all when None), t taken from the left at a switch.
 
-        All cases' is kept until the active set or a case's segment changes (:meth:`_changed`).
+        All cases' is kept until the active set or a case's segment changes (:meth:`_changed`);
+        a right-hand side with ``bind`` (:class:`flightsim.models.Ode`) is bound to their
+        parameters then.
         """
         if j is None and self._all_fun is not None:
             return self._all_fun
@@ -204,17 +206,22 @@ class Batch(Outcomes):
         bound = self.bounds[cases, stop]
         switching = self.left[cases, stop]
         rhs = self.rhs
-        if not switching.any():
+        bind = getattr(rhs, "bind", None)
+        if bind is not None:
+            f = bind(p)
+        else:
 
-            def fun(t, y):
+            def f(t, y):
                 return rhs(t, y, p)
 
+        if not switching.any():
+            fun = f
         else:
             segment_end = np.where(switching, bound, np.inf)
             left_of_end = np.nextafter(segment_end, -np.inf)
 
             def fun(t, y):
-                return rhs(np.where(t < segment_end, t, left_of_end), y, p)
+                return f(np.where(t < segment_end, t, left_of_end), y)
 
         if j is None:
             self._all_fun = fun

@@ -84,6 +84,9 @@ class Ode:
         ``rhs(t, y, params)``, or ``rhs(t, y, params, inputs)`` for a case with an ``inputs``
         section (control schedules). Pure and vectorised: ``y`` of shape ``(n_states,)`` or
         ``(n_states, n_cases)``, fields of ``params`` scalars or arrays of one value per case.
+        It may carry ``rhs.bind(params) -> f(t, y)``, the same derivative with what it computes
+        of ``params`` alone (a per-case constant) computed once, bit for bit: the batch solver
+        calls it each time its set of running cases changes, and ``f`` at every stage.
     events : tuple of callable
         ``event(t, y, params) -> float``, scipy's way: a zero crossing is an event, and the
         function's attributes ``terminal`` (bool) and ``direction`` (float) say whether it ends

@@ -370,6 +370,28 @@ def _same_batches(a, b):
         np.testing.assert_array_equal(x.y[:, order_x], y.y[:, order_y])
 
 
+def test_a_right_hand_side_bound_to_its_cases_gives_the_same_batch_to_the_last_bit():
+    """The batch binds a right-hand side with ``bind`` to the running cases' parameters (anew
+    each time they change) and calls the bound one at every stage; the answer is the plain one's."""
+    bound_to = []
+
+    def plain(t, y, p):
+        return model.rhs(t, y, p)
+
+    def counted(t, y, p):
+        return model.rhs(t, y, p)
+
+    def bind(p):
+        bound_to.append(np.size(p.cl))
+        return model.rhs.bind(p)
+
+    counted.bind = bind
+    cl = np.linspace(0.3, 1.8, 40)
+    _same_batches(glider_batch(cl, rhs=counted), glider_batch(cl, rhs=plain))
+    assert bound_to[0] == 40 and 1 in bound_to  # all cases first; the last one left alone at the end
+    assert len(bound_to) < 3 * 40  # once a change of the running set, not once a step
+
+
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_batch_handed_back_in_windows_is_the_whole_batch_to_the_last_bit(workers):
     # simulate_windows takes and hands back consecutive windows of cases, in order, each

@@ -67,16 +67,34 @@ class GliderInitial(Record):
 def rhs(t: float, y: np.ndarray, p: GliderParams) -> np.ndarray:
     """Time derivative of ``y``, shape ``(4,)`` or ``(4, n_cases)``.
 
-    Fields of ``p`` may be arrays of one value per case (shape ``(n_cases,)``).
+    Fields of ``p`` may be arrays of one value per case (shape ``(n_cases,)``). ``rhs.bind(p)``
+    is the same function of ``(t, y)`` with the drag coefficient worked out once (see
+    :class:`flightsim.models.Ode`).
     """
-    vx, vh = y[VX], y[VH]
+    return _rates(y, *_constants(p))
+
+
+def _constants(p: GliderParams) -> tuple:
+    """What the derivative takes of ``p``: CL, -CD, K and g (each a float or one per case)."""
     cl = p.cl
-    cd = p.cd0 + p.k_induced * cl**2
-    k_v = p.k_aero_per_ft * np.sqrt(vx * vx + vh * vh)  # K V^2 cos(gamma) = K V Vx, and so on
-    dvx_dt = k_v * (-cd * vx - cl * vh)
-    dvh_dt = k_v * (cl * vx - cd * vh) - p.g_ftps2
+    return cl, -(p.cd0 + p.k_induced * cl**2), p.k_aero_per_ft, p.g_ftps2
+
+
+def _rates(y: np.ndarray, cl, minus_cd, k_aero, g) -> np.ndarray:
+    vx, vh = y[VX], y[VH]
+    k_v = k_aero * np.sqrt(vx * vx + vh * vh)  # K V^2 cos(gamma) = K V Vx, and so on
+    dvx_dt = k_v * (minus_cd * vx - cl * vh)
+    dvh_dt = k_v * (cl * vx + minus_cd * vh) - g
     # np.array, not np.stack: the same (4,) or (4, n_cases) result at a fraction of the cost.
     return np.array([dvx_dt, dvh_dt, vh, vx])
+
+
+def _bind(p: GliderParams):
+    constants = _constants(p)
+    return lambda t, y: _rates(y, *constants)
+
+
+rhs.bind = _bind
 
 
 def land_distance(t: float, y: np.ndarray, p: GliderParams) -> float:

@@ -39,6 +39,30 @@ def test_rhs_broadcasts_over_cases_and_parameter_arrays():
         assert stacked[:, j] == pytest.approx(single, rel=1e-15)
 
 
+@pytest.mark.parametrize(
+    "params, y",
+    [
+        (P, np.array([51.0, -3.0, 900.0, 10.0])),  # one case
+        (
+            per_case(P, cl=[0.9, 0.6, 2.0]),
+            np.array([[51.0, 40.0, 20.0], [0.0, -3.0, 1.0], [9.0] * 3, [0.0] * 3]),
+        ),
+        (per_case(P, cd0=[0.02, 0.05]), np.array([[51.0, 30.0], [-1.0, -7.0], [5.0, 6.0], [1.0, 2.0]])),
+        (P, np.array([[51.0, 30.0], [-1.0, -7.0], [5.0, 6.0], [1.0, 2.0]])),  # cases sharing every parameter
+    ],
+)
+def test_bound_rhs_is_rhs_to_the_last_bit(params, y):
+    """``rhs.bind(p)`` works CD out once (the batch solver's shortcut): nothing else may change."""
+    np.testing.assert_array_equal(model.rhs.bind(params)(0.0, y), model.rhs(0.0, y, params))
+    vx, vh = y[0], y[1]  # the source's form, term by term: -CD Vx - CL Vh and CL Vx - CD Vh
+    cd = params.cd0 + params.k_induced * params.cl**2
+    k_v = params.k_aero_per_ft * np.sqrt(vx * vx + vh * vh)
+    np.testing.assert_array_equal(
+        model.rhs(0.0, y, params)[:2],
+        [k_v * (-cd * vx - params.cl * vh), k_v * (params.cl * vx - cd * vh) - params.g_ftps2],
+    )
+
+
 def test_per_case_values_are_validated():
     with pytest.raises(Invalid, match="`cl` must be <= 3"):
         per_case(P, cl=[0.5, 4.0])
