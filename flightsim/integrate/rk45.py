@@ -294,10 +294,11 @@ class Batch(Outcomes):
         self.nfev[leaving], self.n_steps[leaving] = self.evaluations[ended], self.steps[ended]
         keep = ~ended
         self.p = take(self.params, self.idx[keep], self.ends.size)
-        self.idx, self.t, self.y, self.f = self.idx[keep], self.t[keep], self.y[:, keep], self.f[:, keep]
-        self.h_abs, self.rejected, self.stop = self.h_abs[keep], self.rejected[keep], self.stop[keep]
+        self.idx, self.t, self.h_abs = self.idx[keep], self.t[keep], self.h_abs[keep]
+        self.rejected, self.stop = self.rejected[keep], self.stop[keep]
         self.evaluations, self.steps = self.evaluations[keep], self.steps[keep]
-        self.g = self.g[:, keep]
+        # compress, not [:, keep]: a third of the cost, and a batch retires cases hundreds of times
+        self.y, self.f, self.g = (a.compress(keep, axis=1) for a in (self.y, self.f, self.g))
         self._changed()
         if not self.idx.size:
             self.settle()
@@ -382,19 +383,21 @@ class Batch(Outcomes):
         self.g = g_new = self._events_at(self.t, self.y, slice(None))
         if (g_old * g_new > 0).all():  # most steps: no sign changes, no zeros (a NaN goes on)
             return None
-        stopped = np.zeros(accepted.size, dtype=bool)
-        up = accepted & (g_old <= 0) & (g_new >= 0)
-        down = accepted & (g_old >= 0) & (g_new <= 0)
-        cross = (up & self.upward) | (down & self.downward)  # as each event's direction asks
-        if not cross.any():
-            return stopped
+        up = (g_old <= 0) & (g_new >= 0)
+        down = (g_old >= 0) & (g_new <= 0)
+        cross = accepted & ((up & self.upward) | (down & self.downward))  # as each event's direction asks
         (c,) = cross.any(axis=0).nonzero()
-        # Only the few cases with a crossing in this step are interpolated.
-        noted = (self.idx[c], interpolant(K[:, :, c]), t_old[c], h[c], y_old[:, c], g_old[:, c], g_new[:, c])
-        self.pending.append((*noted, cross[:, c]))
+        if not c.size:
+            return None
+        # Only the few cases with a crossing in this step are interpolated (take: a third of the
+        # cost of fancy indexing along the last axis).
+        cross = cross.take(c, axis=1)
+        noted = (self.idx[c], interpolant(K.take(c, axis=2)), t_old[c], h[c], y_old.take(c, axis=1))
+        self.pending.append((*noted, g_old.take(c, axis=1), g_new.take(c, axis=1), cross))
         self.n_pending += c.size
+        stopped = np.zeros(accepted.size, dtype=bool)
         if self.terminal:
-            stopped[c] = cross[self.terminal][:, c].any(axis=0)
+            stopped[c] = cross[self.terminal].any(axis=0)
         if self.n_pending >= PENDING_CROSSINGS:
             self.settle()
         return stopped
