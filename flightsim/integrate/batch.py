@@ -222,6 +222,8 @@ def _windows(windows, n: int, names, settings, t0: float, t_final, breakpoints) 
         if n_states != len(names):
             raise ValueError(f"`y0` has {n_states} rows, expected {len(names)}")
         ends = np.broadcast_to(t_final[start : start + m] if t_final.ndim else t_final, (m,))
+        if not (ends >= t0).all():  # NaN too
+            raise ValueError(f"`t_final` must be a time at or after `t0` = {t0:g}: a batch runs forward")
         stops = _stops(breakpoints[start : start + m] if breakpoints.ndim == 2 else breakpoints, t0, ends)
         yield pool.Window(start, y0, params, ends, stops)
         start += m

@@ -206,7 +206,8 @@ class Batch(Outcomes):
         bound = self.bounds[cases, stop]
         switching = self.left[cases, stop]
         rhs = self.rhs
-        bind = getattr(rhs, "bind", None)
+        # A functools.wraps wrapper inherits ``bind`` with the rest of the __dict__: not its own.
+        bind = None if hasattr(rhs, "__wrapped__") else getattr(rhs, "bind", None)
         if bind is not None:
             f = bind(p)
         else:
@@ -272,8 +273,9 @@ class Batch(Outcomes):
             self._restart(np.arange(n))
             self.g = self._events_at(self.t, self.y, slice(None))
         bad = ~(np.isfinite(self.f).all(axis=0) & np.isfinite(self.h_abs))
-        self._fail(np.flatnonzero(bad), "the derivative is not finite at the initial state")
-        self._retire(bad)
+        if bad.any():
+            self._fail(np.flatnonzero(bad), "the derivative is not finite at the initial state")
+            self._retire(bad)
 
     def _events_at(self, t, y, j) -> np.ndarray:
         p = self.p if isinstance(j, slice) else take(self.p, j, self.idx.size)
@@ -307,7 +309,7 @@ class Batch(Outcomes):
         """One attempt for every active case (scipy's RK45 `_step_impl`, case by case).
 
         The usual step takes the short way past each rare condition: every stage and new state
-        finite, no step below its minimum, no case near the step limit, no event crossed.
+        finite, no case near the step limit, no event crossed.
         """
         with np.errstate(all="ignore"):
             t, y = self.t, self.y
@@ -320,7 +322,7 @@ class Batch(Outcomes):
             h_abs = np.where(fresh & (h_abs < min_step), min_step, h_abs)
             bound = self._bound()
             t_new = np.minimum(t + h_abs, bound)
-            h = t_new - t  # >= 0: the batch runs forward only
+            h = t_new - t  # >= 0: every end is at or after t0 (batch._windows)
             y_new, K, err = attempt(self._fun(), t, y, self.f, h)
             self.evaluations += N_STAGES
             self.attempts += 1
@@ -367,7 +369,7 @@ class Batch(Outcomes):
 
     def _locate_events(self, accepted, t_old, y_old, h, K) -> np.ndarray | None:
         """Note the crossings inside the accepted steps; True where a terminal one ends the case
-        (None: no case changed sign).
+        (None where no case crossed an event in a direction it counts).
 
         scipy's rules: a crossing counts when ``g`` goes from <= 0 to >= 0 (up) or the reverse
         (down) as ``direction`` asks; roots lie on the step's dense output; crossings after a

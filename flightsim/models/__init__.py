@@ -84,14 +84,19 @@ class Ode:
         ``rhs(t, y, params)``, or ``rhs(t, y, params, inputs)`` for a case with an ``inputs``
         section (control schedules). Pure and vectorised: ``y`` of shape ``(n_states,)`` or
         ``(n_states, n_cases)``, fields of ``params`` scalars or arrays of one value per case.
-        It may carry ``rhs.bind(params) -> f(t, y)``, the same derivative with what it computes
-        of ``params`` alone (a per-case constant) computed once, bit for bit: the batch solver
-        calls it each time its set of running cases changes, and ``f`` at every stage.
+        A shortcut for the numpy batch solver may ride on it: ``rhs.bind(params) -> f(t, y)``,
+        with ``f(t, y) == rhs(t, y, params)`` to the last bit (``t`` of shape ``(n_cases,)``,
+        ``y`` of ``(n_states, n_cases)``) and what depends on ``params`` alone (a drag
+        coefficient, say) worked out once in ``bind``. The batch binds the cases it is about
+        to start or restart and, whenever cases leave, those still running, and calls ``f`` at
+        every stage. Single flights, the compiled kernel, an ``rhs`` with ``inputs`` and a
+        ``functools.wraps`` wrapper of ``rhs`` (which copies the attribute) do not use it.
     events : tuple of callable
         ``event(t, y, params) -> float``, scipy's way: a zero crossing is an event, and the
         function's attributes ``terminal`` (bool) and ``direction`` (float) say whether it ends
         the run and which crossings count. An event with a ``failure`` attribute (a sentence)
-        ends the run as a numerical failure, not as an answer.
+        ends the run as a numerical failure, not as an answer. Pure and vectorised as ``rhs``
+        is, each case's value its own.
     initial_state : callable
         ``initial_state(params, initial) -> y0`` from the case's ``parameters`` and ``initial``
         records (either may hold per-case arrays); by default each state's column of

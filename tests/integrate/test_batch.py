@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import re
 
 import numpy as np
@@ -390,6 +391,30 @@ def test_a_right_hand_side_bound_to_its_cases_gives_the_same_batch_to_the_last_b
     _same_batches(glider_batch(cl, rhs=counted), glider_batch(cl, rhs=plain))
     assert bound_to[0] == 40 and 1 in bound_to  # all cases first; the last one left alone at the end
     assert len(bound_to) < 3 * 40  # once a change of the running set, not once a step
+
+
+def test_a_wrapper_of_a_bound_right_hand_side_is_not_skipped():
+    """functools.wraps copies ``bind`` onto the wrapper; the batch must call the wrapper itself."""
+
+    @functools.wraps(model.rhs)
+    def windy(t, y, p):
+        dydt = model.rhs(t, y, p)
+        dydt[0] -= 5.0  # a head wind's drag, say
+        return dydt
+
+    assert hasattr(windy, "bind")  # what the batch is told to ignore
+    cl = np.linspace(0.6, 1.2, 5)
+    unwrapped = glider_batch(cl, rhs=lambda t, y, p: windy(t, y, p))
+    _same_batches(glider_batch(cl, rhs=windy), unwrapped)
+    assert np.all(unwrapped.final[3] < glider_batch(cl).final[3] - 1000)  # the wind is felt
+
+
+@pytest.mark.parametrize("t_final", [np.array([-1.0, 5.0]), np.array([5.0, np.nan])])
+def test_an_end_before_the_start_is_refused(t_final):
+    with pytest.raises(
+        ValueError, match="`t_final` must be a time at or after `t0` = 0: a batch runs forward"
+    ):
+        glider_batch([0.9, 1.1], t_final=t_final)
 
 
 @pytest.mark.parametrize("workers", [1, 2])

@@ -81,6 +81,7 @@ def _constants(p: GliderParams) -> tuple:
 
 
 def _rates(y: np.ndarray, cl, minus_cd, k_aero, g) -> np.ndarray:
+    """The derivative from the state and :func:`_constants`: the equations' one home."""
     vx, vh = y[VX], y[VH]
     k_v = k_aero * np.sqrt(vx * vx + vh * vh)  # K V^2 cos(gamma) = K V Vx, and so on
     dvx_dt = k_v * (minus_cd * vx - cl * vh)
@@ -90,6 +91,7 @@ def _rates(y: np.ndarray, cl, minus_cd, k_aero, g) -> np.ndarray:
 
 
 def _bind(p: GliderParams):
+    """``rhs`` for the parameters ``p``, their constants worked out now (``Ode.rhs`` says why)."""
     constants = _constants(p)
     return lambda t, y: _rates(y, *constants)
 
