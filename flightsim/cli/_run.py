@@ -180,7 +180,7 @@ def cluster(scheduler: str | None, workers: int | None) -> Iterator[None]:
             fail(str(err), EXIT_BAD_INPUT)
         except (OSError, TimeoutError) as err:
             fail(f"--scheduler {scheduler}: no Dask scheduler answers there ({err}).", EXIT_BAD_INPUT)
-        except (ValueError, TypeError) as err:  # not an address this process can reach by itself
+        except ValueError as err:  # a malformed address, in distributed.cluster's words
             fail(f"--scheduler {scheduler}: {err}.", EXIT_BAD_INPUT)
         with stack:
             yield
