@@ -250,6 +250,30 @@ def _file_mode() -> int:
 _FILE_MODE = _file_mode()
 
 
+def check_writable(path: str | Path, *, folder: bool) -> None:
+    """Raise now the OSError that writing ``path`` (a folder of results, or a file) would meet
+    at the end of a run: the folder that would hold it is a file, or is not writable.
+
+    Folders that do not exist yet are fine (the writer makes them): the test is of the nearest
+    one that does. A path of the wrong kind (a file given for a folder, or the reverse) fails as
+    ``mkdir`` or ``open`` would.
+    """
+    import errno
+
+    path = Path(path)
+    if path.exists():
+        if folder != path.is_dir():
+            code = errno.ENOTDIR if folder else errno.EISDIR
+            raise OSError(code, os.strerror(code), str(path))
+        holder = path if folder else path.parent
+    else:
+        holder = next(parent for parent in path.parents if parent.exists())  # "." at the last
+    if not holder.is_dir():
+        raise OSError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(path))
+    if not os.access(holder, os.W_OK | os.X_OK):
+        raise OSError(errno.EACCES, os.strerror(errno.EACCES), str(path))
+
+
 def _named_as(err: OSError, path: Path) -> OSError:
     """``err`` of the file the user asked for, ``path``, not of its temporary's name."""
     return OSError(err.errno, err.strerror, str(path))

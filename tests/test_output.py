@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from flightsim.output import Outputs, atomic_write, csv_text, json_text
+from flightsim.output import Outputs, atomic_write, check_writable, csv_text, json_text
 from tests.conftest import files_under
 
 
@@ -332,3 +332,39 @@ def test_a_new_spool_removes_the_old_ones_of_processes_that_are_gone(tmp_path, m
     assert table.folder.parent == tmp_path
     assert not stale.exists()
     assert recent.exists() and live.exists() and other_host.exists() and mine.exists()
+
+
+@pytest.mark.parametrize(
+    ("path", "folder", "why"),
+    [
+        ("new/deeper", True, None),  # made by the writer
+        ("new/file.xml", False, None),
+        ("", True, None),  # the current folder
+        ("afile", False, None),  # replaced
+        ("afile", True, "Not a directory"),
+        ("afile/below", True, "Not a directory"),
+        ("afile/below.xml", False, "Not a directory"),
+        ("folder", False, "Is a directory"),
+        ("folder", True, None),
+    ],
+)
+def test_a_destination_is_judged_as_the_writer_would_find_it(tmp_path, monkeypatch, path, folder, why):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("")
+    (tmp_path / "folder").mkdir()
+    if why is None:
+        check_writable(path, folder=folder)
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["afile", "folder"]  # made nothing
+    else:
+        with pytest.raises(OSError, match=why) as raised:
+            check_writable(path, folder=folder)
+        assert raised.value.filename == path
+
+
+def test_a_destination_in_a_folder_without_write_permission_is_refused(tmp_path, monkeypatch):
+    import os
+
+    monkeypatch.setattr(os, "access", lambda path, mode: False)  # the suite may run as root
+    with pytest.raises(PermissionError) as raised:
+        check_writable(tmp_path / "out", folder=True)
+    assert raised.value.filename == str(tmp_path / "out")

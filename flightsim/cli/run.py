@@ -44,7 +44,7 @@ from flightsim.cli._run import EXIT_BAD_INPUT, cluster, fail, reports_errors, sa
     "--junit",
     type=click.Path(dir_okay=False, path_type=Path),
     metavar="FILE",
-    help="Also write JUnit XML (one testcase a case) to FILE.",
+    help="Also write JUnit XML (one testcase a case) to FILE, making its folders.",
 )
 @click.option("-q", "--quiet", count=True, help="Print only the cases that did not pass, and the tally.")
 @click.option("-v", "--verbose", count=True, help="Also print every check of every case.")
@@ -73,6 +73,7 @@ def command(
     Every file is validated first, with the --set keys: if one is bad, nothing runs (exit 2).
     """
     from flightsim import progress, suite
+    from flightsim.output import check_writable
 
     if jobs > 1 and (scheduler or workers):
         raise click.UsageError("--jobs runs cases in local processes; with a Dask cluster give --jobs 1.")
@@ -80,8 +81,10 @@ def command(
     for path, why in skipped_files:
         click.echo(f"skipped {path}: {why}", err=True)
     loaded = suite.load_all(files, merged(settings))
+    check_writable(out, folder=True)  # now, not after the batch has run
     if junit is not None:
         _check_junit(junit, out, [item.name for item in loaded if item.case is not None])
+        check_writable(junit, folder=False)
     verbosity = verbose - quiet
     # A run stopped before its end (Ctrl-C, SIGTERM) leaves DIR as it was.
     written = [out / item.name for item in loaded if item.case is not None]

@@ -66,8 +66,10 @@ def _testcase(suite: ET.Element, case: dict) -> None:
 
 
 def write(path: Path, index: dict) -> Path:
-    """Write the JUnit XML of ``index`` to ``path``, atomically."""
+    """Write the JUnit XML of ``index`` to ``path``, atomically, making its folders (as pytest's
+    ``--junitxml`` does)."""
     root = document(index)
     ET.indent(root)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     atomic_write(Path(path), ET.tostring(root, encoding="utf-8", xml_declaration=True) + b"\n")
     return Path(path)

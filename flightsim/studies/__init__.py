@@ -118,9 +118,13 @@ def execute(
     """Run ``case``, judge its ``expect:`` checks and write every result file into ``out_dir``.
 
     Nothing is written unless everything succeeded: an error in the model, in a check's path or
-    in a figure leaves ``out_dir`` as it was. ``rendering`` (a :class:`flightsim.plots.Rendering`)
-    says the figures' format, dpi and title.
+    in a figure leaves ``out_dir`` as it was; an ``out_dir`` that cannot be written is refused
+    (OSError) before the case runs. ``rendering`` (a :class:`flightsim.plots.Rendering`) says
+    the figures' format, dpi and title.
     """
+    from flightsim.output import check_writable
+
+    check_writable(out_dir, folder=True)
     return write(judge(case, study(case, progress)), out_dir, plots=plots, rendering=rendering)
 
 

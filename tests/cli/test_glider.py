@@ -186,3 +186,14 @@ def test_an_unreadable_previous_summary_removes_nothing(cli, tmp_path):
     (out / "plot.png").write_text("x")
     assert cli("glider", "--no-plots").exit_code == 0
     assert "plot.png" in files_under(out)
+
+
+def test_glider_refuses_an_out_folder_under_a_file_before_it_flies(cli, tmp_path, monkeypatch):
+    from flightsim import studies
+
+    (tmp_path / "afile").write_text("")
+    monkeypatch.setattr(studies, "study", lambda *args, **kwargs: pytest.fail("the case ran"))
+    result = cli("glider", "--out", "afile/out")
+    assert result.exit_code == 2
+    assert result.stderr == "Error: cannot write the results afile/out: Not a directory.\n"
+    assert result.stdout == ""

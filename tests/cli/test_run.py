@@ -345,3 +345,33 @@ def test_a_file_that_is_not_yaml_is_named_once(cli, tmp_path):
         f"Error: {bad}: is not valid YAML: expected the node content, but found '<stream end>' "
         "(line 3, column 1).\n"
     )
+
+
+@pytest.mark.parametrize(("option", "value"), [("--out", "afile/out"), ("--junit", "afile/junit.xml")])
+def test_run_refuses_a_destination_under_a_file_before_it_runs(cli, tmp_path, monkeypatch, option, value):
+    from flightsim import suite
+
+    (tmp_path / "afile").write_text("")
+    monkeypatch.setattr(suite, "run_all", lambda *args, **kwargs: pytest.fail("the batch ran"))
+    result = cli("run", CONFIGS / "glider.yaml", "--no-plots", option, value)
+    assert result.exit_code == 2
+    assert result.stderr == f"Error: cannot write the results {value}: Not a directory.\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+
+
+def test_run_makes_the_folders_of_its_junit_file_and_removes_them_if_stopped(cli, tmp_path, monkeypatch):
+    junit = Path("reports") / "ci" / "junit.xml"
+    result = cli("run", CONFIGS / "glider.yaml", "--no-plots", "--junit", junit)
+    assert result.exit_code == 0, result.output
+    assert result.stdout.endswith(f", JUnit XML in {junit}\n")
+    assert "<testsuites" in (tmp_path / junit).read_text()
+
+    import flightsim.reports.junit
+
+    def interrupted(path, data):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(flightsim.reports.junit, "atomic_write", interrupted)
+    result = cli("run", CONFIGS / "glider.yaml", "--no-plots", "--out", "again", "--junit", "more/j.xml")
+    assert result.exit_code == 130
+    assert not (tmp_path / "more").exists() and not (tmp_path / "again").exists()
