@@ -116,14 +116,29 @@ def test_sequence_arguments_take_lists_and_arrays_and_set_may_name_the_model_its
         (lambda: flightsim.glider(sweep_cl="0.5:1:0.1"), "`sweep_cl` is (start, stop, step), 3 numbers"),
         (lambda: flightsim.glider(sweep_cl=(0.5, 1)), "`sweep_cl` is (start, stop, step), 3 numbers"),
         (lambda: flightsim.tune_pid(gains=(1, 2)), "`gains` is (kp, ki, kd), 3 numbers; got (1, 2)"),
-        (lambda: flightsim.glider(cl=[0.5]), "cl: [0.5] will not do (float() argument"),
+        (lambda: flightsim.glider(cl=[0.5]), "cl: [0.5] will not do (not a number)"),
+        (lambda: flightsim.glider(cl="0.7"), "cl: '0.7' will not do (not a number)"),
+        (lambda: flightsim.b727(t_final=True), "t_final: True will not do (not a number)"),
+        (lambda: flightsim.b727(alpha0=np.bool_(True)), "alpha0: np.True_ will not do (not a number)"),
     ],
-    ids=["sweep-text", "sweep-two", "gains-two", "cl-list"],
+    ids=["sweep-text", "sweep-two", "gains-two", "cl-list", "cl-text", "t_final-bool", "alpha0-numpy-bool"],
 )
 def test_a_flag_argument_of_the_wrong_shape_or_type_names_the_argument(call, words):
     with pytest.raises(TypeError) as caught:
         call()
     assert words in str(caught.value)
+
+
+def test_numpy_numbers_are_numbers_wherever_a_case_takes_one():
+    by_float = flightsim.glider(cl=1.0).results["x_touchdown_ft"]
+    assert flightsim.glider(cl=np.int64(1)).results["x_touchdown_ft"] == by_float
+    assert flightsim.load({"model": "glider", "parameters": {"cl": np.float32(0.5)}}).parameters.cl == 0.5
+    spread = {"dist": "normal", "mean": np.float64(0.9), "std": np.float32(0.05)}
+    drawn = {"n": np.int64(3), "seed": np.uint8(7), "cl": spread}
+    case = flightsim.load({"model": "glider", "dispersion": drawn})
+    assert (case.dispersion.n, case.dispersion.seed) == (3, 7) and type(case.dispersion.n) is int
+    with pytest.raises(flightsim.CaseError, match=r"`parameters.cl` must be a number, got the string '0\.7'"):
+        flightsim.load({"model": "glider"}, {"parameters.cl": "0.7"})
 
 
 def test_a_bad_keyword_value_names_the_argument():

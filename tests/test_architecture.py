@@ -53,7 +53,8 @@ PURE = [
 ]
 ALLOWED_IN_PURE = {"flightsim.schema", "flightsim.schedules", "flightsim.models", "flightsim.errors"}
 STDLIB_AND_NUMPY = {
-    *("__future__", "math", "dataclasses", "typing", "types", "collections", "importlib", "difflib"),
+    *("__future__", "math", "numbers", "dataclasses", "typing", "types", "collections", "importlib"),
+    "difflib",
     "numpy",
 }
 

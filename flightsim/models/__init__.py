@@ -21,6 +21,7 @@ nothing at start-up; a model's ``equations`` module imports numpy and the record
 from __future__ import annotations
 
 import importlib
+import numbers
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -31,6 +32,14 @@ _registered: dict[str, Model] = {}
 
 LEAVE = object()
 """What a flag's function returns for a key the flag's value leaves alone (see :attr:`Model.flags`)."""
+
+
+def number(value):
+    """A flag's number for its key, unchanged (numpy's too); a TypeError for anything else, a
+    string or a bool among them (the command line has typed its flags; the API has not)."""
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return value
+    raise TypeError("not a number")
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ Euler-singularity event), ``case`` its case files, ``modes`` the natural modes a
 the scenarios that ship with it (the source's cases (a) and (b)).
 """
 
-from flightsim.models import LEAVE, Model, Ode
+from flightsim.models import LEAVE, Model, Ode, number
 from flightsim.models.b727 import equations, study, text
 from flightsim.models.b727.case import B727Case
 
@@ -48,9 +48,9 @@ MODEL = Model(
     result_paths=study.own_result_paths,
     linearize=study.linearize,
     flags={
-        "alpha0": {"initial.alpha_rad": float},
-        "beta0": {"initial.beta_rad": float},
-        "t_final": {"simulation.t_final": float},
+        "alpha0": {"initial.alpha_rad": number},
+        "beta0": {"initial.beta_rad": number},
+        "t_final": {"simulation.t_final": number},
         "linearize": {"linearize.enabled": bool},
         "tf": {"linearize.transfer_functions": list},
         "autopilot": {
@@ -59,7 +59,7 @@ MODEL = Model(
             "autopilot.heading.enabled": _engages("heading"),
             "simulation.method": _stiff,
         },
-        "theta_command": {"autopilot.pitch.command": float, "autopilot.pitch.enabled": _engages(None)},
+        "theta_command": {"autopilot.pitch.command": number, "autopilot.pitch.enabled": _engages(None)},
     },
     # The source's cases (a) and (b): their spans (10 s, 1500 s) come from the scenarios' files;
     # listed last, they win over the autopilot's own scenarios (--beta0 0.1 --autopilot heading).

@@ -5,7 +5,7 @@ its case files, ``study`` the answers it reads off a flight and the CL study, ``
 ``figures`` how they are worded and drawn; ``cases/`` the scenarios that ship with it.
 """
 
-from flightsim.models import Model, Ode
+from flightsim.models import Model, Ode, number
 from flightsim.models.glider import equations, study, text
 from flightsim.models.glider.case import GliderCase
 
@@ -18,7 +18,7 @@ MODEL = Model(
     study=study.study,
     result_paths=study.own_result_paths,
     flags={
-        "cl": {"parameters.cl": float, "sweep": lambda _: None},  # one flight, even from a sweep's file
+        "cl": {"parameters.cl": number, "sweep": lambda _: None},  # one flight, even from a sweep's file
         "sweep_cl": {"sweep": lambda axis: {"cl": axis}},
     },
     scenarios={"sweep_cl": "glider_cl_sweep"},
