@@ -158,6 +158,8 @@ class Result:
         ------
         ValueError
             ``format`` is not one of the three, or ``dpi`` is not between 20 and 1200.
+        TypeError
+            ``dpi`` is not a number.
         """
         from flightsim import plots as drawing
         from flightsim import studies
@@ -281,7 +283,8 @@ def run(
         (or, for a batch through the compiled kernel, another numba).
     ValueError, OSError, TypeError
         ``scheduler`` is not an address, or no scheduler answers there; ``workers`` is not a
-        whole number from 1, or both are given (:func:`flightsim.integrate.distributed.cluster`).
+        whole number from 1, or both are given (:func:`flightsim.integrate.distributed.cluster`);
+        ``progress`` is not callable (TypeError).
 
     Examples
     --------
@@ -294,6 +297,8 @@ def run(
     """
     from flightsim import studies
 
+    if progress is not None and not callable(progress):
+        raise TypeError(f"`progress` is a function of the share done, progress(fraction); got {progress!r}")
     case = load(case)
     if scheduler is None and workers is None:
         return Result(studies.judge(case, studies.study(case, progress)))

@@ -10,6 +10,7 @@ what to mark. :func:`figures` gives the figures of any study.
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -67,6 +68,8 @@ class Rendering:
     def __post_init__(self):
         if self.format not in FORMATS:
             raise ValueError(f"figure format must be one of {', '.join(FORMATS)}, got {self.format!r}")
+        if isinstance(self.dpi, bool) or not isinstance(self.dpi, numbers.Real):
+            raise TypeError(f"dpi must be a number of dots per inch, 20 to 1200; got {self.dpi!r}")
         if not 20 <= self.dpi <= 1200:
             raise ValueError(f"dpi must be between 20 and 1200, got {self.dpi!r}")
 
@@ -468,7 +471,7 @@ def dispersion_figure(case, study, numeric) -> Figure:
     ]
     return histograms(
         {r: np.asarray(data.columns[r], dtype=float) for r in numeric},
-        title="\n".join([f"{_model_title(case)}: {n:,} draws of {drawn}", *shares]),
+        title="\n".join([f"{_model_title(case)}: {n:,} draw{'s' * (n != 1)} of {drawn}", *shares]),
         states=states,
         limits=_limits(case),
     )

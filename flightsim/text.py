@@ -71,5 +71,6 @@ def dispersion(case, study) -> tuple[str, str]:
     for name, d in r["percentiles"].items():
         if "p50" in d:
             parts.append(f"{name}: median {d['p50']:.6g}, 5-95 % {d['p5']:.6g} to {d['p95']:.6g}")
-    head = f"Monte Carlo of {r['n_cases']:,} draws (seed {r['seed']}) of {', '.join(data.varied)}: "
-    return head + "; ".join(parts) + ".", f"{r['n_cases']:,} draws: " + "; ".join(parts)
+    draws = f"{r['n_cases']:,} draw{'s' * (r['n_cases'] != 1)}"
+    head = f"Monte Carlo of {draws} (seed {r['seed']}) of {', '.join(data.varied)}: "
+    return head + "; ".join(parts) + ".", f"{draws}: " + "; ".join(parts)

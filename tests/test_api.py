@@ -141,6 +141,24 @@ def test_numpy_numbers_are_numbers_wherever_a_case_takes_one():
         flightsim.load({"model": "glider"}, {"parameters.cl": "0.7"})
 
 
+def test_a_progress_that_cannot_be_called_is_refused_before_the_run(monkeypatch):
+    from flightsim import studies
+
+    monkeypatch.setattr(studies, "study", lambda *args, **kwargs: pytest.fail("the case ran"))
+    with pytest.raises(TypeError, match=r"`progress` is a function of the share done, .*; got 3$"):
+        flightsim.run({"model": "glider"}, progress=3)
+    with pytest.raises(TypeError, match="`progress` is a function"):
+        flightsim.glider(progress="yes")
+
+
+def test_one_draw_is_one_draw_in_words_and_in_the_figure():
+    drawn = {"n": 1, "cl": {"dist": "uniform", "low": 0.8, "high": 1.0}}
+    result = flightsim.run({"model": "glider", "dispersion": drawn})
+    assert result.answer.startswith("Monte Carlo of 1 draw (seed ")
+    (figure,) = result.figures().values()
+    assert ": 1 draw of " in figure.get_suptitle()
+
+
 def test_a_bad_keyword_value_names_the_argument():
     with pytest.raises(flightsim.CaseError) as caught:
         flightsim.glider(cl=-1)

@@ -213,6 +213,11 @@ def test_a_rendering_names_its_files_and_refuses_what_it_cannot_write():
         plots.Rendering("jpg")
     with pytest.raises(ValueError, match="between 20 and 1200"):
         plots.Rendering(dpi=5)
+    for dpi in ("high", None, True):
+        with pytest.raises(TypeError) as refused:
+            plots.Rendering(dpi=dpi)
+        assert str(refused.value) == f"dpi must be a number of dots per inch, 20 to 1200; got {dpi!r}"
+    assert plots.Rendering(dpi=np.int64(150)).dpi == 150
 
 
 def test_title_replaces_every_figures_title():
