@@ -252,26 +252,39 @@ _FILE_MODE = _file_mode()
 
 def check_writable(path: str | Path, *, folder: bool) -> None:
     """Raise now the OSError that writing ``path`` (a folder of results, or a file) would meet
-    at the end of a run: the folder that would hold it is a file, or is not writable.
+    at the end of a run.
 
     Folders that do not exist yet are fine (the writer makes them): the test is of the nearest
-    one that does. A path of the wrong kind (a file given for a folder, or the reverse) fails as
-    ``mkdir`` or ``open`` would.
+    one that does, which must be a writable folder on a writable file system. A path of the
+    wrong kind (a file given for a folder, or the reverse), a symbolic link to nothing on the
+    way, or a file that is not a regular one (a terminal, a pipe: a result replaces its file by
+    a rename, :func:`atomic_write`) is refused too.
     """
     import errno
 
     path = Path(path)
+
+    def refused(code: int, why: str | None = None) -> OSError:
+        return OSError(code, why or os.strerror(code), str(path))
+
     if path.exists():
         if folder != path.is_dir():
-            code = errno.ENOTDIR if folder else errno.EISDIR
-            raise OSError(code, os.strerror(code), str(path))
-        holder = path if folder else path.parent
+            raise refused(errno.ENOTDIR if folder else errno.EISDIR)
+        if not folder and not path.is_file():
+            raise refused(errno.EINVAL, "not a regular file (a result replaces its file by a rename)")
+        holder = path if folder else Path(os.path.realpath(path)).parent  # a link: where its file is
     else:
-        holder = next(parent for parent in path.parents if parent.exists())  # "." at the last
+        on_the_way = [path] if folder else []
+        for holder in [*on_the_way, *path.parents]:  # ends at "." or "/", which exist
+            if holder.exists():
+                break
+            if os.path.lexists(holder):  # a link to nothing, or a loop of links
+                raise refused(errno.ENOENT, f"{holder} is a symbolic link to nothing")
     if not holder.is_dir():
-        raise OSError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(path))
+        raise refused(errno.ENOTDIR)
     if not os.access(holder, os.W_OK | os.X_OK):
-        raise OSError(errno.EACCES, os.strerror(errno.EACCES), str(path))
+        read_only = os.statvfs(holder).f_flag & os.ST_RDONLY
+        raise refused(errno.EROFS if read_only else errno.EACCES)
 
 
 def _named_as(err: OSError, path: Path) -> OSError:
@@ -290,9 +303,17 @@ def _temporary(folder: Path, name: str) -> tuple[int, str]:
 
 
 def atomic_write(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    fd, tmp = _temporary(path.parent, path.name)
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
+
+    A symbolic link is written through (its target is replaced, the link stays); an error names
+    ``path`` as given.
+    """
+    asked = Path(path)
+    path = Path(os.path.realpath(asked))  # a loop of links is left as it is, and replaced
+    try:
+        fd, tmp = _temporary(path.parent, path.name)
+    except OSError as err:
+        raise _named_as(err, asked) from None
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
@@ -300,7 +321,7 @@ def atomic_write(path: str | Path, data: bytes) -> None:
     except BaseException as err:
         Path(tmp).unlink(missing_ok=True)
         if isinstance(err, OSError):
-            raise _named_as(err, path) from None
+            raise _named_as(err, asked) from None
         raise
 
 

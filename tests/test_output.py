@@ -346,15 +346,27 @@ def test_a_new_spool_removes_the_old_ones_of_processes_that_are_gone(tmp_path, m
         ("afile/below.xml", False, "Not a directory"),
         ("folder", False, "Is a directory"),
         ("folder", True, None),
+        ("dangling", False, None),  # a link to nothing, replaced by the file
+        ("dangling", True, "dangling is a symbolic link to nothing"),
+        ("dangling/below.xml", False, "dangling is a symbolic link to nothing"),
+        ("loop/below", True, "loop is a symbolic link to nothing"),
+        ("fifo", False, "not a regular file"),
+        ("/dev/null", False, "not a regular file"),
     ],
 )
 def test_a_destination_is_judged_as_the_writer_would_find_it(tmp_path, monkeypatch, path, folder, why):
+    import os
+
     monkeypatch.chdir(tmp_path)
     (tmp_path / "afile").write_text("")
     (tmp_path / "folder").mkdir()
+    (tmp_path / "dangling").symlink_to("nowhere")
+    (tmp_path / "loop").symlink_to("loop")
+    os.mkfifo(tmp_path / "fifo")
+    made = sorted(p.name for p in tmp_path.iterdir())
     if why is None:
         check_writable(path, folder=folder)
-        assert sorted(p.name for p in tmp_path.iterdir()) == ["afile", "folder"]  # made nothing
+        assert sorted(p.name for p in tmp_path.iterdir()) == made  # made nothing
     else:
         with pytest.raises(OSError, match=why) as raised:
             check_writable(path, folder=folder)
@@ -368,3 +380,20 @@ def test_a_destination_in_a_folder_without_write_permission_is_refused(tmp_path,
     with pytest.raises(PermissionError) as raised:
         check_writable(tmp_path / "out", folder=True)
     assert raised.value.filename == str(tmp_path / "out")
+    assert raised.value.strerror == "Permission denied"
+    read_only = os.statvfs_result((0,) * 8 + (os.ST_RDONLY, 255))  # f_flag, f_namemax
+    monkeypatch.setattr(os, "statvfs", lambda path: read_only)
+    with pytest.raises(OSError) as raised:
+        check_writable(tmp_path / "out", folder=True)
+    assert raised.value.strerror == "Read-only file system"
+
+
+def test_a_symbolic_link_is_written_through_and_stays_a_link(tmp_path):
+    (tmp_path / "real").mkdir()
+    (tmp_path / "real" / "junit.xml").write_text("old")
+    (tmp_path / "junit.xml").symlink_to(tmp_path / "real" / "junit.xml")
+    check_writable(tmp_path / "junit.xml", folder=False)
+    atomic_write(tmp_path / "junit.xml", b"new")
+    assert (tmp_path / "junit.xml").is_symlink()
+    assert (tmp_path / "real" / "junit.xml").read_text() == "new"
+    assert sorted(p.name for p in (tmp_path / "real").iterdir()) == ["junit.xml"]  # no temporary left

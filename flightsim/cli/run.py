@@ -74,6 +74,7 @@ def command(
     """
     from flightsim import progress, suite
     from flightsim.output import check_writable
+    from flightsim.reports import github
 
     if jobs > 1 and (scheduler or workers):
         raise click.UsageError("--jobs runs cases in local processes; with a Dask cluster give --jobs 1.")
@@ -81,13 +82,17 @@ def command(
     for path, why in skipped_files:
         click.echo(f"skipped {path}: {why}", err=True)
     loaded = suite.load_all(files, merged(settings))
-    check_writable(out, folder=True)  # now, not after the batch has run
+    names = [item.name for item in loaded if item.case is not None]
+    for folder in (out, *(out / name for name in names)):  # now, not after the batch has run
+        check_writable(folder, folder=True)
     if junit is not None:
-        _check_junit(junit, out, [item.name for item in loaded if item.case is not None])
+        _check_junit(junit, out, names)
         check_writable(junit, folder=False)
+    if github.active(os.environ) and os.environ.get("GITHUB_STEP_SUMMARY"):
+        check_writable(os.environ["GITHUB_STEP_SUMMARY"], folder=False)
     verbosity = verbose - quiet
     # A run stopped before its end (Ctrl-C, SIGTERM) leaves DIR as it was.
-    written = [out / item.name for item in loaded if item.case is not None]
+    written = [out / name for name in names]
     written += [out / name for name in suite.BATCH_FILES] + ([junit] if junit else [])
     with suite.restoring(written):
         if any(item.error for item in loaded):

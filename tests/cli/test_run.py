@@ -368,10 +368,37 @@ def test_run_makes_the_folders_of_its_junit_file_and_removes_them_if_stopped(cli
 
     import flightsim.reports.junit
 
+    made = []
+
     def interrupted(path, data):
+        made.append((tmp_path / "more").is_dir())
         raise KeyboardInterrupt
 
     monkeypatch.setattr(flightsim.reports.junit, "atomic_write", interrupted)
     result = cli("run", CONFIGS / "glider.yaml", "--no-plots", "--out", "again", "--junit", "more/j.xml")
     assert result.exit_code == 130
+    assert made == [True]  # the folder was there when the run stopped
     assert not (tmp_path / "more").exists() and not (tmp_path / "again").exists()
+
+
+def test_run_refuses_a_case_folder_it_cannot_write_before_any_case_runs(cli, tmp_path, monkeypatch):
+    from flightsim import suite
+
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "glider").write_text("")  # the second case's folder
+    monkeypatch.setattr(suite, "run_all", lambda *args, **kwargs: pytest.fail("the batch ran"))
+    result = cli("run", CONFIGS / "glider_cl_sweep.yaml", CONFIGS / "glider.yaml", "--no-plots")
+    assert result.exit_code == 2
+    assert result.stderr == f"Error: cannot write the results {Path('out/glider')}: Not a directory.\n"
+
+
+def test_run_refuses_a_github_step_summary_it_cannot_write_before_it_runs(cli, tmp_path, monkeypatch):
+    from flightsim import suite
+
+    (tmp_path / "afile").write_text("")
+    monkeypatch.setenv("GITHUB_ACTIONS", "true")
+    monkeypatch.setenv("GITHUB_STEP_SUMMARY", "afile/summary.md")
+    monkeypatch.setattr(suite, "run_all", lambda *args, **kwargs: pytest.fail("the batch ran"))
+    result = cli("run", CONFIGS / "glider.yaml", "--no-plots")
+    assert result.exit_code == 2
+    assert result.stderr == "Error: cannot write the results afile/summary.md: Not a directory.\n"
