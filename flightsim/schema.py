@@ -206,15 +206,15 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
     if isinstance(kind, type) and dataclasses.is_dataclass(kind):
         return build(kind, value, path, base=default if isinstance(default, kind) else None)
     if kind is bool:
-        if isinstance(value, bool):
-            return value
+        if isinstance(value, bool) or _numpy_kind(value) == "b":
+            return bool(value)
     elif kind is int:
-        if isinstance(value, numbers.Integral) and not isinstance(value, bool):
-            return int(value)  # numpy's integers too, from the API
-        if isinstance(value, float) and value.is_integer():
+        if isinstance(value, numbers.Integral) and is_number(value):
+            return int(value)
+        if is_number(value) and math.isfinite(value) and float(value).is_integer():
             return int(value)
     elif kind is float:
-        if isinstance(value, numbers.Real) and not isinstance(value, bool):  # numpy's numbers too
+        if is_number(value):
             try:
                 number = float(value)
             except OverflowError:
@@ -230,6 +230,21 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
     else:  # pragma: no cover - a schema mistake, not a user's
         raise TypeError(f"unsupported annotation {kind!r} at {'.'.join(path)}")
     raise Invalid(path, f"must be {expected(kind)}, got {describe(value)}")
+
+
+def is_number(value: object) -> bool:
+    """Whether ``value`` is a real number, Python's or numpy's: not a bool, nor one of numpy's
+    time spans (which numpy counts among its integers)."""
+    return (
+        isinstance(value, numbers.Real)
+        and not isinstance(value, bool)
+        and _numpy_kind(value) in (None, "i", "u", "f")
+    )
+
+
+def _numpy_kind(value: object) -> str | None:
+    """The kind letter of a numpy scalar's dtype (``b``ool, ``i``nt, ``u``int, ``f``loat, ...)."""
+    return getattr(getattr(value, "dtype", None), "kind", None)
 
 
 def expected(kind: Any) -> str:
@@ -260,7 +275,7 @@ def describe(value: object) -> str:
     """A short, user-facing description of a value read from YAML (at most :data:`SHORT` of it)."""
     if value is None:
         return "null"
-    if isinstance(value, bool):
+    if isinstance(value, bool) or _numpy_kind(value) == "b":
         return "true" if value else "false"
     if isinstance(value, str):
         if len(value) > SHORT:
@@ -269,13 +284,12 @@ def describe(value: object) -> str:
     if isinstance(value, int) and value.bit_length() > 4 * SHORT:
         return f"an integer of about {round(value.bit_length() * math.log10(2)):,} digits"
     if isinstance(value, int | float):
-        return f"{value!r}"
+        return str(value)  # numpy's numbers too, without numpy's repr (np.float64(1.0))
     if isinstance(value, Mapping):
         return "a mapping"
     if isinstance(value, list | tuple):
         return "a list"
-    name = type(value).__name__
-    return f"{'an' if name[:1].lower() in 'aeiou' else 'a'} {name}"
+    return f"a value of type {type(value).__name__}"
 
 
 def suggest(word: str, options: typing.Iterable[object], path: tuple[str, ...] = ()) -> str:

@@ -119,9 +119,19 @@ def test_sequence_arguments_take_lists_and_arrays_and_set_may_name_the_model_its
         (lambda: flightsim.glider(cl=[0.5]), "cl: [0.5] will not do (not a number)"),
         (lambda: flightsim.glider(cl="0.7"), "cl: '0.7' will not do (not a number)"),
         (lambda: flightsim.b727(t_final=True), "t_final: True will not do (not a number)"),
-        (lambda: flightsim.b727(alpha0=np.bool_(True)), "alpha0: np.True_ will not do (not a number)"),
+        (
+            lambda: flightsim.b727(alpha0=np.bool_(True)),
+            f"alpha0: {np.bool_(True)!r} will not do (not a number)",
+        ),
+        (lambda: flightsim.glider(cl=False), "cl: False will not do (not a number)"),
+        (lambda: flightsim.b727(t_final=False), "t_final: False will not do (not a number)"),
+        (lambda: flightsim.glider(cl=np.timedelta64(1, "s")), "will not do (not a number)"),
+        (lambda: flightsim.tune_pid(tune="no"), "`tune` is True or False; got 'no'"),
     ],
-    ids=["sweep-text", "sweep-two", "gains-two", "cl-list", "cl-text", "t_final-bool", "alpha0-numpy-bool"],
+    ids=[
+        *("sweep-text", "sweep-two", "gains-two", "cl-list", "cl-text", "t_final-bool", "alpha0-numpy-bool"),
+        *("cl-false", "t_final-false", "cl-timedelta", "tune-text"),
+    ],
 )
 def test_a_flag_argument_of_the_wrong_shape_or_type_names_the_argument(call, words):
     with pytest.raises(TypeError) as caught:
@@ -137,8 +147,18 @@ def test_numpy_numbers_are_numbers_wherever_a_case_takes_one():
     drawn = {"n": np.int64(3), "seed": np.uint8(7), "cl": spread}
     case = flightsim.load({"model": "glider", "dispersion": drawn})
     assert (case.dispersion.n, case.dispersion.seed) == (3, 7) and type(case.dispersion.n) is int
+    assert flightsim.load({"model": "glider", "dispersion": {**drawn, "n": np.float32(3)}}).dispersion.n == 3
+    assert flightsim.load({"model": "b727", "linearize": {"enabled": np.True_}}).linearize.enabled is True
     with pytest.raises(flightsim.CaseError, match=r"`parameters.cl` must be a number, got the string '0\.7'"):
         flightsim.load({"model": "glider"}, {"parameters.cl": "0.7"})
+    with pytest.raises(flightsim.CaseError) as refused:  # numpy counts its time spans as integers
+        flightsim.load({"model": "glider"}, {"parameters.cl": np.timedelta64(5, "ns")})
+    assert str(refused.value) == (
+        "argument parameters.cl: `parameters.cl` must be a number, got a value of type timedelta64."
+    )
+    with pytest.raises(flightsim.CaseError) as refused:  # the value as Python writes it, not numpy's repr
+        flightsim.load({"model": "glider", "simulation": {"method": np.float64(1.0)}})
+    assert str(refused.value).endswith("got 1.0.")
 
 
 def test_a_progress_that_cannot_be_called_is_refused_before_the_run(monkeypatch):

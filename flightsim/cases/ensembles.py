@@ -182,7 +182,7 @@ class Dispersion:
             raise Invalid((*path, "n"), "is missing: how many draws?")
         n = convert(int, value["n"], (*path, "n"))
         if not 1 <= n <= MAX_DRAWS:
-            raise Invalid((*path, "n"), f"must be between 1 and {MAX_DRAWS:,}, got {n}")
+            raise Invalid((*path, "n"), f"must be between 1 and {MAX_DRAWS:,}, got {describe(n)}")
         seed = convert(int, value.get("seed", 0), (*path, "seed"))
         if seed < 0:
             raise Invalid((*path, "seed"), f"must be >= 0, got {seed}")
@@ -333,7 +333,8 @@ class FlightCase:
                     if isinstance(block, Dispersion):
                         outside = sum(self._outside_bounds(resolved, part[key]) for part in self._parts())
                         if outside:
-                            how_many = f" ({outside:,} of {block.n:,} draws; narrow the distribution)"
+                            draws = f"draw{'s' * (block.n != 1)}"
+                            how_many = f" ({outside:,} of {block.n:,} {draws}; narrow the distribution)"
                     raise Invalid(
                         (name, key), f"reaches {extreme:g}, but `{err.key}` {err.text}{how_many}"
                     ) from None

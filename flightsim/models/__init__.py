@@ -21,7 +21,6 @@ nothing at start-up; a model's ``equations`` module imports numpy and the record
 from __future__ import annotations
 
 import importlib
-import numbers
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -35,9 +34,12 @@ LEAVE = object()
 
 
 def number(value):
-    """A flag's number for its key, unchanged (numpy's too); a TypeError for anything else, a
-    string or a bool among them (the command line has typed its flags; the API has not)."""
-    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+    """A flag's number for its key, unchanged (numpy's too: :func:`flightsim.schema.is_number`);
+    a TypeError for anything else, a string or a bool among them (the command line has typed its
+    flags; the API has not)."""
+    from flightsim.schema import is_number
+
+    if is_number(value):
         return value
     raise TypeError("not a number")
 
@@ -234,7 +236,7 @@ class Model:
         found: dict = {}
         for name, keys in self.flags.items():
             value = values.get(name)
-            if value is None or value is False:
+            if value is None or (value is False and number not in keys.values()):  # a switch left off
                 continue
             for key, convert in keys.items():
                 try:
