@@ -256,9 +256,10 @@ def check_writable(path: str | Path, *, folder: bool) -> None:
 
     Folders that do not exist yet are fine (the writer makes them): the test is of the nearest
     one that does, which must be a writable folder on a writable file system. A path of the
-    wrong kind (a file given for a folder, or the reverse), a symbolic link to nothing on the
-    way, or a file that is not a regular one (a terminal, a pipe: a result replaces its file by
-    a rename, :func:`atomic_write`) is refused too.
+    wrong kind (a file given for a folder, or the reverse) is refused, as is a symbolic link to
+    nothing on the way, and a file that is not a regular one (a terminal, a pipe) or is a link
+    to a process's file (``/dev/stdout``): a result replaces its file by a rename
+    (:func:`atomic_write`), which would replace the link itself.
     """
     import errno
 
@@ -270,21 +271,32 @@ def check_writable(path: str | Path, *, folder: bool) -> None:
     if path.exists():
         if folder != path.is_dir():
             raise refused(errno.ENOTDIR if folder else errno.EISDIR)
-        if not folder and not path.is_file():
-            raise refused(errno.EINVAL, "not a regular file (a result replaces its file by a rename)")
-        holder = path if folder else Path(os.path.realpath(path)).parent  # a link: where its file is
+        if not folder and not (path.is_file() and _ordinary(path)):
+            why = "not a regular file, or a link to a process's file (a result replaces its file by a rename)"
+            raise refused(errno.EINVAL, why)
+        holder = path if folder else path.parent
     else:
         on_the_way = [path] if folder else []
         for holder in [*on_the_way, *path.parents]:  # ends at "." or "/", which exist
             if holder.exists():
                 break
             if os.path.lexists(holder):  # a link to nothing, or a loop of links
-                raise refused(errno.ENOENT, f"{holder} is a symbolic link to nothing")
+                raise refused(errno.ENOENT, f"{holder} is a symbolic link to nothing (or a loop of links)")
     if not holder.is_dir():
         raise refused(errno.ENOTDIR)
     if not os.access(holder, os.W_OK | os.X_OK):
         read_only = os.statvfs(holder).f_flag & os.ST_RDONLY
         raise refused(errno.EROFS if read_only else errno.EACCES)
+
+
+def _ordinary(path: Path) -> bool:
+    """Whether ``path`` is no link into ``/proc`` (``/dev/stdout``, ``/dev/fd/1``: a process's file)."""
+    for p in (path, path.parent):
+        if os.path.realpath(p).startswith("/proc/") or (
+            p.is_symlink() and os.readlink(p).startswith("/proc/")
+        ):
+            return False
+    return True
 
 
 def _named_as(err: OSError, path: Path) -> OSError:
@@ -303,17 +315,11 @@ def _temporary(folder: Path, name: str) -> tuple[int, str]:
 
 
 def atomic_write(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
-
-    A symbolic link is written through (its target is replaced, the link stays); an error names
-    ``path`` as given.
-    """
-    asked = Path(path)
-    path = Path(os.path.realpath(asked))  # a loop of links is left as it is, and replaced
-    try:
-        fd, tmp = _temporary(path.parent, path.name)
-    except OSError as err:
-        raise _named_as(err, asked) from None
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename (which
+    replaces a symbolic link there, not its target: :func:`flightsim.suite.restoring` can put
+    the link back)."""
+    path = Path(path)
+    fd, tmp = _temporary(path.parent, path.name)
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
@@ -321,7 +327,7 @@ def atomic_write(path: str | Path, data: bytes) -> None:
     except BaseException as err:
         Path(tmp).unlink(missing_ok=True)
         if isinstance(err, OSError):
-            raise _named_as(err, asked) from None
+            raise _named_as(err, path) from None
         raise
 
 

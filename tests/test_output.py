@@ -388,12 +388,19 @@ def test_a_destination_in_a_folder_without_write_permission_is_refused(tmp_path,
     assert raised.value.strerror == "Read-only file system"
 
 
-def test_a_symbolic_link_is_written_through_and_stays_a_link(tmp_path):
+def test_a_file_that_is_a_link_is_replaced_not_written_through(tmp_path):
     (tmp_path / "real").mkdir()
     (tmp_path / "real" / "junit.xml").write_text("old")
     (tmp_path / "junit.xml").symlink_to(tmp_path / "real" / "junit.xml")
     check_writable(tmp_path / "junit.xml", folder=False)
     atomic_write(tmp_path / "junit.xml", b"new")
-    assert (tmp_path / "junit.xml").is_symlink()
-    assert (tmp_path / "real" / "junit.xml").read_text() == "new"
-    assert sorted(p.name for p in (tmp_path / "real").iterdir()) == ["junit.xml"]  # no temporary left
+    assert not (tmp_path / "junit.xml").is_symlink() and (tmp_path / "junit.xml").read_text() == "new"
+    assert (tmp_path / "real" / "junit.xml").read_text() == "old"  # what suite.restoring can put back
+
+
+@pytest.mark.parametrize("target", ["/proc/self/fd/1", "/proc/self/fd"])
+def test_a_link_to_a_process_file_is_refused_as_dev_stdout_would_be(tmp_path, target):
+    (tmp_path / "link").symlink_to(target)
+    path = tmp_path / "link" if target.endswith("1") else tmp_path / "link" / "1"
+    with pytest.raises(OSError, match="a link to a process's file"):
+        check_writable(path, folder=False)

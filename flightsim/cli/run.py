@@ -83,13 +83,12 @@ def command(
         click.echo(f"skipped {path}: {why}", err=True)
     loaded = suite.load_all(files, merged(settings))
     names = [item.name for item in loaded if item.case is not None]
-    for folder in (out, *(out / name for name in names)):  # now, not after the batch has run
-        check_writable(folder, folder=True)
+    check_writable(out, folder=True)  # these now, not after the batch has run
     if junit is not None:
         _check_junit(junit, out, names)
         check_writable(junit, folder=False)
     if github.active(os.environ) and os.environ.get("GITHUB_STEP_SUMMARY"):
-        check_writable(os.environ["GITHUB_STEP_SUMMARY"], folder=False)
+        _check_step_summary(os.environ["GITHUB_STEP_SUMMARY"])
     verbosity = verbose - quiet
     # A run stopped before its end (Ctrl-C, SIGTERM) leaves DIR as it was.
     written = [out / name for name in names]
@@ -107,6 +106,8 @@ def command(
             if not chosen:
                 names = ", ".join(item.name for item in loaded)
                 fail(f"no case name matches -k {pattern!r} (the cases are {names}).", EXIT_BAD_INPUT)
+            for item in chosen:
+                check_writable(out / item.name, folder=True)
             with progress.to_stderr(), cluster(scheduler, workers):
                 results = _run(suite, chosen, out, jobs, not no_plots, fail_fast, verbosity, rendering)
         code = _finish(suite, results, skipped_files, out, junit)
@@ -130,6 +131,16 @@ def _check_junit(junit: Path, out: Path, names: list[str]) -> None:
             "cases' folders); give another path",
             param_hint="'--junit'",
         )
+
+
+def _check_step_summary(path: str) -> None:
+    """GitHub's step summary is appended to when the batch ends: open it so now (GitHub makes the
+    file; without a reader, a pipe refuses at once rather than wait)."""
+    try:
+        os.close(os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NONBLOCK, 0o666))
+    except OSError as err:
+        why = f"cannot append to {path}, the step summary GITHUB_STEP_SUMMARY names: {err.strerror or err}."
+        fail(why, EXIT_BAD_INPUT)
 
 
 def _run(suite, chosen, out, jobs, plots, fail_fast, verbosity, rendering) -> list:

@@ -386,10 +386,17 @@ def test_run_refuses_a_case_folder_it_cannot_write_before_any_case_runs(cli, tmp
 
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "glider").write_text("")  # the second case's folder
+    run_all = suite.run_all
     monkeypatch.setattr(suite, "run_all", lambda *args, **kwargs: pytest.fail("the batch ran"))
     result = cli("run", CONFIGS / "glider_cl_sweep.yaml", CONFIGS / "glider.yaml", "--no-plots")
     assert result.exit_code == 2
     assert result.stderr == f"Error: cannot write the results {Path('out/glider')}: Not a directory.\n"
+    monkeypatch.setattr(suite, "run_all", run_all)  # a case not chosen by -k: its folder is not written
+    result = cli(
+        "run", CONFIGS / "glider_cl_sweep.yaml", CONFIGS / "glider.yaml", "--no-plots", "-k", "sweep"
+    )
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "out" / "glider").read_text() == ""
 
 
 def test_run_refuses_a_github_step_summary_it_cannot_write_before_it_runs(cli, tmp_path, monkeypatch):
@@ -401,4 +408,10 @@ def test_run_refuses_a_github_step_summary_it_cannot_write_before_it_runs(cli, t
     monkeypatch.setattr(suite, "run_all", lambda *args, **kwargs: pytest.fail("the batch ran"))
     result = cli("run", CONFIGS / "glider.yaml", "--no-plots")
     assert result.exit_code == 2
-    assert result.stderr == "Error: cannot write the results afile/summary.md: Not a directory.\n"
+    assert result.stderr == (
+        "Error: cannot append to afile/summary.md, the step summary GITHUB_STEP_SUMMARY names: "
+        "Not a directory.\n"
+    )
+    monkeypatch.setenv("GITHUB_STEP_SUMMARY", "made/summary.md")  # appended to, so never made
+    assert cli("run", CONFIGS / "glider.yaml", "--no-plots").exit_code == 2
+    assert not (tmp_path / "made").exists()
