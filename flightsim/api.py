@@ -463,7 +463,9 @@ def tune_pid(
     >>> r.results["meets_spec"], round(r.results["initial"]["overshoot_pct"], 3)
     (False, 17.072)
     """
-    if not isinstance(tune, bool):
+    from flightsim.schema import is_bool
+
+    if not is_bool(tune):
         raise TypeError(f"`tune` is True or False; got {tune!r}")
     triple = None if gains is None else _named("gains", ("kp", "ki", "kd"), gains)
     return _bundled("autopilot", {"gains": triple, "no_tune": not tune}, set, keys, progress)

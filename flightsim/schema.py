@@ -189,7 +189,7 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
         return reader(kind, value, path, default) if reader in WANTS_DEFAULT else reader(kind, value, path)
     if origin is Literal:
         choices = get_args(kind)
-        if value in choices and type(value) is type(choices[0]):
+        if type(value) is type(choices[0]) and value in choices:  # the type first: an array has no truth
             return value
         hint = suggest(value, choices) if isinstance(value, str) else ""
         raise Invalid(path, f"must be {expected(kind)}, got {describe(value)}{hint}")
@@ -206,12 +206,12 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
     if isinstance(kind, type) and dataclasses.is_dataclass(kind):
         return build(kind, value, path, base=default if isinstance(default, kind) else None)
     if kind is bool:
-        if isinstance(value, bool) or _numpy_kind(value) == "b":
+        if is_bool(value):
             return bool(value)
     elif kind is int:
         if isinstance(value, numbers.Integral) and is_number(value):
             return int(value)
-        if is_number(value) and math.isfinite(value) and float(value).is_integer():
+        if is_number(value) and _whole(value):
             return int(value)
     elif kind is float:
         if is_number(value):
@@ -234,7 +234,7 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
 
 def is_number(value: object) -> bool:
     """Whether ``value`` is a real number, Python's or numpy's: not a bool, nor one of numpy's
-    time spans (which numpy counts among its integers)."""
+    time spans (which numpy counts among its integers), nor an array."""
     return (
         isinstance(value, numbers.Real)
         and not isinstance(value, bool)
@@ -242,9 +242,27 @@ def is_number(value: object) -> bool:
     )
 
 
+def is_bool(value: object) -> bool:
+    """Whether ``value`` is True or False, Python's or numpy's (not an array of them)."""
+    return isinstance(value, bool) or _numpy_kind(value) == "b"
+
+
 def _numpy_kind(value: object) -> str | None:
-    """The kind letter of a numpy scalar's dtype (``b``ool, ``i``nt, ``u``int, ``f``loat, ...)."""
+    """The kind letter of a numpy scalar's dtype (``b``ool, ``i``nt, ``u``int, ``f``loat, ...);
+    None for anything else, an array among them (numpy is not imported to tell)."""
+    kind = type(value)
+    if kind.__module__ != "numpy" or kind.__name__ == "ndarray":
+        return None
     return getattr(getattr(value, "dtype", None), "kind", None)
+
+
+def _whole(value) -> bool:
+    """Whether the number ``value`` is a whole one (and finite)."""
+    try:
+        number = float(value)
+    except OverflowError:  # a Fraction beyond the floats
+        return False
+    return math.isfinite(number) and number.is_integer()
 
 
 def expected(kind: Any) -> str:
@@ -275,7 +293,7 @@ def describe(value: object) -> str:
     """A short, user-facing description of a value read from YAML (at most :data:`SHORT` of it)."""
     if value is None:
         return "null"
-    if isinstance(value, bool) or _numpy_kind(value) == "b":
+    if is_bool(value):
         return "true" if value else "false"
     if isinstance(value, str):
         if len(value) > SHORT:
@@ -283,13 +301,13 @@ def describe(value: object) -> str:
         return f"the string {value!r}"
     if isinstance(value, int) and value.bit_length() > 4 * SHORT:
         return f"an integer of about {round(value.bit_length() * math.log10(2)):,} digits"
-    if isinstance(value, int | float):
+    if is_number(value):
         return str(value)  # numpy's numbers too, without numpy's repr (np.float64(1.0))
     if isinstance(value, Mapping):
         return "a mapping"
     if isinstance(value, list | tuple):
         return "a list"
-    return f"a value of type {type(value).__name__}"
+    return f"a {type(value).__name__}"
 
 
 def suggest(word: str, options: typing.Iterable[object], path: tuple[str, ...] = ()) -> str:

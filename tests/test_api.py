@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import doctest
 import json
+from fractions import Fraction
 
 import numpy as np
 import pytest
 
 import flightsim
-from flightsim import api
+from flightsim import api, models
 from tests.conftest import CONFIGS, ROOT, files_under
 
 
@@ -154,11 +155,28 @@ def test_numpy_numbers_are_numbers_wherever_a_case_takes_one():
     with pytest.raises(flightsim.CaseError) as refused:  # numpy counts its time spans as integers
         flightsim.load({"model": "glider"}, {"parameters.cl": np.timedelta64(5, "ns")})
     assert str(refused.value) == (
-        "argument parameters.cl: `parameters.cl` must be a number, got a value of type timedelta64."
+        "argument parameters.cl: `parameters.cl` must be a number, got a timedelta64."
     )
-    with pytest.raises(flightsim.CaseError) as refused:  # the value as Python writes it, not numpy's repr
-        flightsim.load({"model": "glider", "simulation": {"method": np.float64(1.0)}})
-    assert str(refused.value).endswith("got 1.0.")
+    for value, words in [
+        (np.float64(1.0), "got 1.0."),  # the value as Python writes it, not numpy's repr
+        (np.int64(5), "got 5."),
+        (np.array([True, False]), "got a ndarray."),  # an array is no bool, nor a number
+    ]:
+        with pytest.raises(flightsim.CaseError) as refused:
+            flightsim.load({"model": "glider", "simulation": {"method": value}})
+        assert str(refused.value).endswith(words)
+    for value in (np.array([True, False]), np.array(True)):
+        with pytest.raises(flightsim.CaseError, match="must be true or false, got a ndarray"):
+            flightsim.load({"model": "b727", "linearize": {"enabled": value}})
+    with pytest.raises(flightsim.CaseError, match="must be a whole number"):
+        flightsim.load({"model": "glider", "dispersion": {**drawn, "n": Fraction(10**400, 3)}})
+
+
+def test_a_number_flag_of_zero_still_chooses_its_scenario():
+    b727 = models.get("b727")
+    assert b727.scenario({"theta_command": 0.0}) == "b727_pitch_hold"  # 0 == False, yet it is given
+    assert b727.scenario({"beta0": 0}) == "b727_beta"
+    assert b727.scenario({"beta0": None, "theta_command": None}) is None
 
 
 def test_a_progress_that_cannot_be_called_is_refused_before_the_run(monkeypatch):

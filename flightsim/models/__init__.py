@@ -252,7 +252,7 @@ class Model:
         chosen = []
         for flag, scenario in self.scenarios.items():
             value = values.get(flag)
-            if value not in (None, False):
+            if value is not None and value is not False:  # not `in (None, False)`: 0 == False
                 chosen.append(scenario.get(value) if isinstance(scenario, Mapping) else scenario)
         chosen = [s for s in chosen if s is not None]
         return chosen[-1] if chosen else None
