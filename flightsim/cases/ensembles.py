@@ -73,6 +73,12 @@ class Axis:
         count = math.floor(span + 1e-9) + 1
         if count > MAX_SWEEP_CASES:
             raise Invalid((*path, "step"), f"gives {count:,} cases; at most {MAX_SWEEP_CASES:,} are run")
+        if count == 1 and stop > start:  # a slip (0.5:1:2), not a sweep: stop = start asks for one value
+            raise Invalid(
+                (*path, "step"),
+                f"is {step:g}, more than stop - start = {stop - start:g}: the range would hold {start:g} "
+                "alone; give a smaller step, or stop = start for one value",
+            )
         values = tuple(start + i * step for i in range(count))
         return cls(values, start, stop, step)
 

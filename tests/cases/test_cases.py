@@ -72,6 +72,11 @@ def test_records_are_frozen_and_self_checking():
         ({"sweep": {"cl": {"start": 0.5, "stop": 0.2, "step": 0.1}}}, r"`sweep\.cl\.stop` must be >= start"),
         ({"sweep": {"cl": {"start": 0.5, "stop": 1, "step": 0}}}, r"`sweep\.cl\.step` must be > 0"),
         (
+            {"sweep": {"cl": {"start": 0.5, "stop": 1, "step": 2}}},
+            r"`sweep\.cl\.step` is 2, more than stop - start = 0\.5: the range would hold 0\.5 alone; give a "
+            r"smaller step, or stop = start for one value\.",
+        ),
+        (
             {"sweep": {"cl": {"start": 0.5, "stop": 5, "step": 0.1}}},
             r"`sweep\.cl` reaches 5, but `parameters\.cl` must be <= 3",
         ),
