@@ -119,6 +119,14 @@ def test_records_are_frozen_and_self_checking():
             r"`dispersion\.n` must be between 1",
         ),
         (
+            {"dispersion": {"n": 10**400, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}}},
+            r"`dispersion\.n` must be between 1 and 10,000,000, got an integer of about 400 digits\.$",
+        ),
+        (
+            {"dispersion": {"n": 1, "cl": {"dist": "normal", "mean": 0.9, "std": 10}}},
+            r"`dispersion\.cl` reaches .*, but `parameters\.cl` must be <= 3, got .* \(1 of 1 draw; narrow",
+        ),
+        (
             {"dispersion": {"n": 10, "seed": -1, "cl": {"dist": "normal", "mean": 0.9, "std": 0.01}}},
             r"`dispersion\.seed` must be >= 0",
         ),
