@@ -197,3 +197,18 @@ def test_glider_refuses_an_out_folder_under_a_file_before_it_flies(cli, tmp_path
     assert result.exit_code == 2
     assert result.stderr == "Error: cannot write the results afile/out: Not a directory.\n"
     assert result.stdout == ""
+
+
+@pytest.mark.parametrize("plots", [(), ("--no-plots",)])
+def test_a_cl_sweep_whose_flights_end_before_touchdown_is_refused_leaving_nothing(cli, tmp_path, plots):
+    """The CL study compares ranges at touchdown; a t_final that ends some flights in the air
+    gave a traceback (from the answer's words, or from the figure's zoom on a NaN optimum)."""
+    short = ("--set", "simulation.t_final=300")
+    result = cli("glider", "--sweep-cl", "0.3:1.8:0.5", *short, "--out", "o", *plots)
+    assert result.exit_code == 2
+    assert result.stderr == (
+        "Error: the command line: `simulation.t_final` = 300 s ends 3 of 4 flights of the CL sweep "
+        "before touchdown (CL 0.8 to 1.8); the CL study compares the ranges at touchdown: give a "
+        "longer t_final.\n"
+    )
+    assert not (tmp_path / "o").exists()

@@ -203,6 +203,7 @@ def sweep_cl(
     land = p.land_distance_ft
     cl = np.asarray(cl_values, dtype=float)
     grid = fly_many(p, initial, settings, cl, progress)  # the long part: a grid of up to 100,000 CLs
+    _touched_down(grid.t_touchdown_s, cl, settings)
     x = grid.x_final_ft
     i = int(np.argmax(x))
     limited = i in (0, cl.size - 1)
@@ -217,6 +218,7 @@ def sweep_cl(
         parts += [(k, e.interior()) for k, e in enumerate(edges) if not e.done]
         trial_cl = np.concatenate([c for _, c in parts])
         flights = fly_many(p, initial, settings, trial_cl)
+        _touched_down(flights.t_touchdown_s, trial_cl, settings)
         runs += trial_cl.size
         x_parts = np.split(flights.x_final_ft, np.cumsum([c.size for _, c in parts])[:-1])
         for (key, trial), x_trial in zip(parts, x_parts, strict=True):
@@ -244,6 +246,23 @@ def sweep_cl(
         analytic_max_glide_ratio=ld_max,
         n_refine_runs=runs,
     )
+
+
+def _touched_down(t_touchdown_s: np.ndarray, cl: np.ndarray, settings: Settings) -> None:
+    """Refuse a CL study whose flights end before touchdown: it ranks the ranges at touchdown,
+    which such flights do not have (the end of the flight is ``simulation.t_final``)."""
+    from flightsim.errors import CaseError
+
+    airborne = np.isnan(t_touchdown_s)
+    if airborne.any():
+        which = cl[airborne]
+        span = f"CL {which[0]:g}" if which.size == 1 else f"CL {which.min():g} to {which.max():g}"
+        raise CaseError(
+            f"`simulation.t_final` = {settings.t_final:g} s ends {which.size:,} of {cl.size:,} flights "
+            f"of the CL sweep before touchdown ({span}); the CL study compares the ranges at "
+            "touchdown: give a longer t_final",
+            key="simulation.t_final",
+        )
 
 
 @dataclass(frozen=True)
@@ -278,6 +297,11 @@ def cl_study(case, progress=None) -> Study:
     }
     best_run = fly(dataclasses.replace(p, cl=result.best_cl), initial, case.simulation)
     best = Flight.of(best_run, p)
+    _touched_down(
+        np.array([np.nan if best.t_touchdown_s is None else best.t_touchdown_s]),
+        np.array([result.best_cl]),
+        case.simulation,
+    )
     results = {
         "best_cl": result.best_cl,
         "best_x_touchdown_ft": best.x_touchdown_ft,
