@@ -164,6 +164,14 @@ def test_a_reference_model_too_fast_for_double_precision_is_a_numerical_failure(
     assert files_under(tmp_path) == []
 
 
+@pytest.mark.parametrize("tau", ["1e-160", "5e-324"])
+def test_a_reference_model_beyond_the_floats_is_a_numerical_failure_too(cli, tmp_path, tau):
+    """wn = 1/tau overflows wn**2 (an OverflowError traceback before) or wn itself."""
+    stderr = clean(cli("tune-pid", "--no-tune", "--no-plots", "--set", f"specification.tau_s={tau}"), 3)
+    assert "came out nan (reference) and nan (mismatch): the Lyapunov solution lost its precision" in stderr
+    assert files_under(tmp_path) == []
+
+
 def test_a_tune_over_the_evaluation_budget_is_refused_before_the_run(cli, tmp_path):
     stderr = clean(cli("tune-pid", "--set", "tuning.starts=100", "--set", "tuning.max_evaluations=100000"), 2)
     assert "`tuning.max_evaluations` gives up to 10,100,000 closed-loop evaluations over 101 starts" in stderr

@@ -415,6 +415,8 @@ def _energy(a: np.ndarray, c: np.ndarray, w: np.ndarray) -> float:
 
     import scipy.linalg as sla
 
+    if not (np.isfinite(a).all() and np.isfinite(c).all() and np.isfinite(w).all()):
+        return math.nan  # a model too fast for double precision (wn = 1/tau overflows): the callers say so
     with warnings.catch_warnings():
         # "eigenvalue pair whose sum is very close to zero": the energy then comes out wrong in
         # sign or size, which relative_gap reports as a numerical failure.

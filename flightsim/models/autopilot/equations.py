@@ -252,5 +252,6 @@ class Specification(Record):
     def reference_model(self) -> StateSpace:
         """``wn^2 / (s^2 + 2 zeta wn s + wn^2)``: states ``[y, y']``."""
         wn, zeta = self.wn_radps, self.zeta
-        a = np.array([[0.0, 1.0], [-(wn**2), -2.0 * zeta * wn]])
-        return StateSpace(a, np.array([0.0, wn**2]), np.array([1.0, 0.0]))
+        square = wn * wn  # not wn**2: inf past the floats (tau_s = 1e-160), where ** raises OverflowError
+        a = np.array([[0.0, 1.0], [-square, -2.0 * zeta * wn]])
+        return StateSpace(a, np.array([0.0, square]), np.array([1.0, 0.0]))
