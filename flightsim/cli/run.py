@@ -85,7 +85,7 @@ def command(
     names = [item.name for item in loaded if item.case is not None]
     check_writable(out, folder=True)  # these now, not after the batch has run
     if junit is not None:
-        _check_junit(junit, out, names)
+        _check_junit(junit, out, names, files)
         check_writable(junit, folder=False)
     if github.active(os.environ) and os.environ.get("GITHUB_STEP_SUMMARY"):
         _check_step_summary(os.environ["GITHUB_STEP_SUMMARY"])
@@ -114,13 +114,17 @@ def command(
     raise SystemExit(code)
 
 
-def _check_junit(junit: Path, out: Path, names: list[str]) -> None:
-    """Refuse a ``--junit`` file that is ``DIR`` (or above it) or that the batch itself writes
-    (``DIR/index.json``, ``DIR/report.html``, anything in a case's folder): one would overwrite
-    the other. (An existing folder is click's to refuse.)"""
+def _check_junit(junit: Path, out: Path, names: list[str], files: list[Path]) -> None:
+    """Refuse a ``--junit`` file that is ``DIR`` (or above it), that the batch itself writes
+    (``DIR/index.json``, ``DIR/report.html``, anything in a case's folder) or that is one of its
+    case ``files``: one would overwrite the other. (An existing folder is click's to refuse.)"""
     from flightsim import suite
 
     target, folder = Path(os.path.realpath(junit)), Path(os.path.realpath(out))  # realpath: no loop error
+    if any(target == Path(os.path.realpath(path)) for path in files):
+        raise click.BadParameter(
+            f"{junit} is one of the case files the batch reads; give another path", param_hint="'--junit'"
+        )
     ours = [folder / name for name in (*suite.BATCH_FILES, *names)]
     if folder.is_relative_to(target):
         why = f"is the batch's folder {out}, or above it; give a file"

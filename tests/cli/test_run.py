@@ -415,3 +415,12 @@ def test_run_refuses_a_github_step_summary_it_cannot_write_before_it_runs(cli, t
     monkeypatch.setenv("GITHUB_STEP_SUMMARY", "made/summary.md")  # appended to, so never made
     assert cli("run", CONFIGS / "glider.yaml", "--no-plots").exit_code == 2
     assert not (tmp_path / "made").exists()
+
+
+def test_run_refuses_a_junit_file_that_is_one_of_its_case_files(cli, tmp_path):
+    write_case(tmp_path, "good", "  reaches_land: true\n")
+    before = (tmp_path / "good.yaml").read_text()
+    result = cli("run", tmp_path, "--no-plots", "--junit", "good.yaml")
+    assert result.exit_code == 2
+    assert "Invalid value for '--junit': good.yaml is one of the case files the batch reads" in result.stderr
+    assert (tmp_path / "good.yaml").read_text() == before and not (tmp_path / "out").exists()
