@@ -10,15 +10,15 @@ what to mark. :func:`figures` gives the figures of any study.
 from __future__ import annotations
 
 import math
-import numbers
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from pathlib import PurePath
 
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import ScalarFormatter
+
+from flightsim.rendering import Rendering
 
 SEA = "#4a90c2"
 LAND = "#8c6d46"
@@ -50,32 +50,6 @@ MARK_STYLES = ("--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)))
 
 MARGINS_IN = {"left": 1.05, "right": 0.3, "bottom": 0.6, "top": 0.6, "gap": 0.3}
 """Figure margins in inches: room for 7-digit tick labels, an axis label and a title."""
-
-
-FORMATS = ("png", "svg", "pdf")
-"""The file formats figures are written in; PNG unless ``--format`` says otherwise."""
-
-
-@dataclass(frozen=True)
-class Rendering:
-    """How figures are written: file ``format`` (png, svg or pdf), ``dpi``, and a ``title`` that
-    replaces every figure's own (``None``: keep it)."""
-
-    format: str = "png"
-    dpi: int = 110
-    title: str | None = None
-
-    def __post_init__(self):
-        if self.format not in FORMATS:
-            raise ValueError(f"figure format must be one of {', '.join(FORMATS)}, got {self.format!r}")
-        if isinstance(self.dpi, bool) or not isinstance(self.dpi, numbers.Real):
-            raise TypeError(f"dpi must be a number of dots per inch, 20 to 1200; got {self.dpi!r}")
-        if not 20 <= self.dpi <= 1200:
-            raise ValueError(f"dpi must be between 20 and 1200, got {self.dpi!r}")
-
-    def file_name(self, name: str) -> str:
-        """``trajectory.png`` written as this format: ``trajectory.svg``."""
-        return str(PurePath(name).with_suffix("." + self.format))
 
 
 class Thousands(ScalarFormatter):

@@ -218,6 +218,24 @@ def test_a_rendering_names_its_files_and_refuses_what_it_cannot_write():
             plots.Rendering(dpi=dpi)
         assert str(refused.value) == f"dpi must be a number of dots per inch, 20 to 1200; got {dpi!r}"
     assert plots.Rendering(dpi=np.int64(150)).dpi == 150
+    with pytest.raises(TypeError, match="title must be a string, got 5"):
+        plots.Rendering(title=5)
+    assert plots.Rendering(title="costs $5, not $\\alpha$").title  # math text that draws
+    assert plots.Rendering(title="a $ sign").title  # one $ is no math text
+
+
+@pytest.mark.parametrize(
+    ("title", "detail"),
+    [("$\\notacommand$", "Unknown symbol: \\notacommand, found '\\'"), ("$x^$", "found end of text")],
+)
+def test_a_title_whose_math_text_cannot_be_drawn_is_refused_before_the_run(cli, tmp_path, title, detail):
+    result = cli("glider", "--title", title, "--out", "o")
+    assert result.exit_code == 2
+    assert result.stderr.endswith(
+        f"Error: Invalid value for '--title': the title {title} holds math text matplotlib cannot draw "
+        f"({detail}); write \\$ for a dollar sign\n"
+    )
+    assert not (tmp_path / "o").exists()
 
 
 def test_title_replaces_every_figures_title():

@@ -130,7 +130,7 @@ plots_option = click.option("--no-plots", is_flag=True, help="Write no figures."
 
 def figure_options(command):
     """``--format``, ``--dpi`` and ``--title``, given to ``command`` as one ``rendering``
-    (a :class:`flightsim.plots.Rendering`)."""
+    (a :class:`flightsim.rendering.Rendering`)."""
 
     @click.option(
         "--format",
@@ -154,9 +154,13 @@ def figure_options(command):
     )
     @functools.wraps(command)
     def wrapper(*args, figure_format, dpi, title, **kwargs):
-        from flightsim.plots import Rendering
+        from flightsim.rendering import Rendering
 
-        return command(*args, rendering=Rendering(figure_format, dpi, title), **kwargs)
+        try:
+            rendering = Rendering(figure_format, dpi, title)
+        except ValueError as err:  # click has checked the format and the dpi: the title's math text
+            raise click.BadParameter(str(err), param_hint="'--title'") from None
+        return command(*args, rendering=rendering, **kwargs)
 
     return wrapper
 
