@@ -330,26 +330,40 @@ def _given(overrides: Mapping | None, name: str) -> dict:
         raise TypeError(
             f"`{name}` maps dotted keys to values, such as {{'parameters.cl': 0.5}}; got {overrides!r}"
         )
-    return {key: Override(value, key) for key, value in overrides.items()}
+    from flightsim.cases import clash
+
+    given: dict = {}
+    for key, value in overrides.items():
+        other = clash(key, given)
+        if other is not None:
+            raise TypeError(f"`{name}` sets `{max(key, other, key=len)}` twice, as {other} and as {key}")
+        given[key] = Override(value, key)
+    return given
 
 
 def _bundled(model: str, flags: dict, set: Mapping | None, keys: dict, progress, **cluster) -> Result:
     """A model's bundled case, as its command runs it: the flags by the model's table, then keys."""
     from flightsim import models
-    from flightsim.cases import Override, bundled_case, default_case
+    from flightsim.cases import Override, bundled_case, clash, default_case
 
     spec = models.get(model)
     given = _given(set, "set")
+    from_set = list(given)  # `set` is the argument here
     for name, value in keys.items():
         dotted = name.replace("__", ".")
-        if dotted in given:
-            raise TypeError(f"`{dotted}` is given twice, as `set` and as the keyword {name}")
+        other = clash(dotted, given)  # the key itself, a block holding it or a key inside it
+        if other is not None:
+            by = "`set`" if other in from_set else f"the keyword {given[other].option}"
+            both = max(dotted, other, key=len)
+            raise TypeError(f"`{both}` is given twice, as {by} and as the keyword {name}")
         given[dotted] = Override(value, name)
     if "model" in given and given["model"].value != model:
         raise TypeError(f"`model` cannot change from {model} here; run another model's case by flightsim.run")
     for key, (value, option) in spec.overrides(flags, str).items():
-        if key in given:
-            raise TypeError(f"{option} and {given[key].option} both set `{key}`; give one of them")
+        other = clash(key, given)
+        if other is not None:
+            both = max(key, other, key=len)
+            raise TypeError(f"{option} and {given[other].option} both set `{both}`; give one of them")
         given[key] = Override(value, option)
     scenario = spec.scenario(flags)
     case = default_case(model, given) if scenario is None else bundled_case(model, scenario, given)

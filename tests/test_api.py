@@ -66,6 +66,18 @@ def test_keywords_set_dotted_keys_and_a_key_given_twice_is_refused():
         flightsim.glider(cl=0.8, parameters__cl=0.7)
     with pytest.raises(TypeError, match=r"`simulation\.rtol` is given twice"):
         flightsim.glider(set={"simulation.rtol": 1e-9}, simulation__rtol=1e-10)
+    with pytest.raises(
+        TypeError, match=r"`parameters\.cl` is given twice, as `set` and as the keyword parameters__cl"
+    ):
+        flightsim.glider(set={"parameters": {"cl": 0.7}}, parameters__cl=0.7)  # a block and a key in it
+    with pytest.raises(TypeError, match=r"as the keyword parameters and as the keyword parameters__cl"):
+        flightsim.glider(parameters={"cl": 0.8}, parameters__cl=0.7)
+    with pytest.raises(TypeError, match=r"cl and parameters both set `parameters\.cl`"):
+        flightsim.glider(cl=0.8, parameters={"cl": 0.7})
+    with pytest.raises(
+        TypeError, match=r"`overrides` sets `initial\.h_ft` twice, as initial and as initial\.h_ft"
+    ):
+        flightsim.load({"model": "glider"}, {"initial": {"h_ft": 3}, "initial.h_ft": 4})
 
 
 @pytest.mark.parametrize(

@@ -144,6 +144,27 @@ def test_two_options_for_one_key_are_refused(cli, tmp_path, args):
 
 
 @pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (("b727", "--alpha0", "0.02", "--set", "initial={alpha_rad: 0.01}"), "--alpha0 and --set initial"),
+        (
+            ("b727", "--set", "inputs={elevator_rad: 0.01}", "--input", "elevator_rad=0.02"),
+            "--input elevator_rad and --set inputs",
+        ),
+        (
+            ("glider", "--set", "simulation={t_final: 5}", "--set", "simulation.t_final=6"),
+            "--set simulation and",
+        ),
+    ],
+)
+def test_a_block_and_a_key_inside_it_are_refused_as_two_options_for_one_key(cli, tmp_path, args, words):
+    """Before, the block won (or the last option did), silently."""
+    stderr = clean(cli(*args), 2)
+    assert words in stderr and " both set `" in stderr
+    assert files_under(tmp_path) == []
+
+
+@pytest.mark.parametrize(
     ("setting", "key"),
     [
         ("response.output_step=1e-9", "response.output_step"),

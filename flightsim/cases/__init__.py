@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -71,6 +71,15 @@ class Override(NamedTuple):
 
 Overrides = Mapping[str, Any]
 """Dotted keys set from outside the file, each to its value or to an :class:`Override`."""
+
+
+def clash(key: str, keys: Iterable[str]) -> str | None:
+    """The first of ``keys`` that sets what the dotted ``key`` sets: the key itself, a block
+    holding it (``initial`` for ``initial.alpha_rad``) or a key inside it; None if none does."""
+    for other in keys:
+        if other == key or other.startswith(key + ".") or key.startswith(other + "."):
+            return other
+    return None
 
 
 def _overrides(given: Overrides | None) -> dict[str, Override]:

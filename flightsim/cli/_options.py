@@ -16,14 +16,19 @@ import click
 
 
 def merged(*groups: Mapping) -> dict:
-    """One dict of overrides; two options that set the same key are a usage error, not a silent win."""
-    from flightsim.cases import Override
+    """One dict of overrides; two options that set the same key (or a block and a key in it:
+    ``--set initial={...}`` and ``--alpha0``) are a usage error, not a silent win."""
+    from flightsim.cases import Override, clash
 
     result: dict = {}
     for group in groups:
         for key, (value, option) in group.items():
-            if key in result:
-                raise click.UsageError(f"{result[key][1]} and {option} both set `{key}`; give one of them.")
+            other = clash(key, result)
+            if other is not None:
+                both = max(key, other, key=len)
+                raise click.UsageError(
+                    f"{result[other][1]} and {option} both set `{both}`; give one of them."
+                )
             result[key] = Override(value, option)
     return result
 
