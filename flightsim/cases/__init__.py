@@ -146,11 +146,17 @@ def _least_allowed(x: float, allowed) -> str:
     return f"{value:.3g}"
 
 
-NAME_RULE = "must be letters, digits, '_', '-' or '.', and not start with '-' or '.' (a folder name)"
+NAME_MAX = 100
+"""Characters of a case's name at most: it names a folder (a file system takes 255 bytes)."""
+NAME_RULE = (
+    f"must be letters, digits, '_', '-' or '.', at most {NAME_MAX} of them, and not start with '-' or "
+    "'.' (a folder name)"
+)
 
 
 def _name_ok(name: str) -> bool:
-    return bool(re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name)) and name not in {".", ".."}
+    folder_like = re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name) and len(name) <= NAME_MAX
+    return bool(folder_like) and name not in {".", ".."}
 
 
 @dataclass(frozen=True)
@@ -162,7 +168,7 @@ class Case(Record):
 
     def check(self) -> None:
         if not _name_ok(self.name):
-            raise Invalid("name", f"{NAME_RULE}, got {self.name!r}")
+            raise Invalid("name", f"{NAME_RULE}, got {describe(self.name)}")
 
 
 def case_from_mapping(data: object, source: str | None, overrides: Overrides | None = None) -> Case:

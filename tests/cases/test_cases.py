@@ -68,6 +68,10 @@ def test_records_are_frozen_and_self_checking():
         ({"initial": {"h_ft": -10}}, r"`initial\.h_ft` must be > 0"),
         ({"initial": {"x_ft": 25000}}, r"`initial\.x_ft` must be short of the land"),
         ({"name": "../escape"}, r"`name` must be letters, digits"),
+        (
+            {"name": "a" * 101},
+            r"`name` must be .* at most 100 of them, .*, got the string 'a{60}'\.\.\. \(101 characters\)",
+        ),
         ({"name": 5}, r"`name` must be a string, got 5"),
         ({"sweep": {"cl": {"start": 0.5, "stop": 0.2, "step": 0.1}}}, r"`sweep\.cl\.stop` must be >= start"),
         ({"sweep": {"cl": {"start": 0.5, "stop": 1, "step": 0}}}, r"`sweep\.cl\.step` must be > 0"),
