@@ -18,6 +18,7 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -157,13 +158,16 @@ class Result:
         Raises
         ------
         ValueError
-            ``format`` is not one of the three, or ``dpi`` is not between 20 and 1200.
+            ``format`` is not one of the three, ``dpi`` is not between 20 and 1200, or ``title``
+            holds math text (between $ signs) that matplotlib cannot draw.
         TypeError
-            ``dpi`` is not a number.
+            ``dpi`` is not a number, ``title`` not a string or ``plots`` not a bool.
         """
         from flightsim import plots as drawing
         from flightsim import studies
 
+        if not isinstance(plots, bool):
+            raise TypeError(f"`plots` is True or False; got {plots!r}")
         rendering = drawing.Rendering(format, dpi, title)
         return studies.write(self._report, folder, plots=plots, rendering=rendering).files
 
@@ -201,6 +205,8 @@ def linearize(case, pairs=None) -> dict:
     ------
     flightsim.errors.CaseError
         The case is invalid, its model cannot be linearised, or a pair names no input or output.
+    TypeError
+        ``pairs`` is not a list of strings (a single string among them: give ``[pair]``).
 
     Examples
     --------
@@ -214,6 +220,14 @@ def linearize(case, pairs=None) -> dict:
     from flightsim import models
     from flightsim.errors import CaseError
 
+    if pairs is not None:
+        listed, given = None, pairs
+        if not isinstance(pairs, str | bytes):  # a string is one pair, not a list of its letters
+            with contextlib.suppress(TypeError):
+                listed = tuple(pairs)
+        if listed is None or not all(isinstance(pair, str) for pair in listed):
+            raise TypeError(f"`pairs` is a list of 'INPUT:OUTPUT' strings; got {given!r}")
+        pairs = listed
     case = load(case)
     hook = models.get(case.model).linearize
     if hook is None:

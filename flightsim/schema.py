@@ -187,6 +187,8 @@ def convert(kind: Any, value: object, path: tuple[str, ...], default: object = N
     reader = reader_of(kind)
     if reader is not None:
         return reader(kind, value, path, default) if reader in WANTS_DEFAULT else reader(kind, value, path)
+    if isinstance(value, str) and type(value) is not str:
+        value = str(value)  # numpy's strings (np.str_) as Python's
     if origin is Literal:
         choices = get_args(kind)
         if type(value) is type(choices[0]) and value in choices:  # the type first: an array has no truth

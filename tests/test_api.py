@@ -162,6 +162,8 @@ def test_numpy_numbers_are_numbers_wherever_a_case_takes_one():
     assert (case.dispersion.n, case.dispersion.seed) == (3, 7) and type(case.dispersion.n) is int
     assert flightsim.load({"model": "glider", "dispersion": {**drawn, "n": np.float32(3)}}).dispersion.n == 3
     assert flightsim.load({"model": "b727", "linearize": {"enabled": np.True_}}).linearize.enabled is True
+    texts = flightsim.load({"model": np.str_("glider"), "simulation": {"method": np.str_("DOP853")}})
+    assert texts.simulation.method == "DOP853" and type(texts.simulation.method) is str  # numpy's strings
     with pytest.raises(flightsim.CaseError, match=r"`parameters.cl` must be a number, got the string '0\.7'"):
         flightsim.load({"model": "glider"}, {"parameters.cl": "0.7"})
     with pytest.raises(flightsim.CaseError) as refused:  # numpy counts its time spans as integers
@@ -189,6 +191,19 @@ def test_a_number_flag_of_zero_still_chooses_its_scenario():
     assert b727.scenario({"theta_command": 0.0}) == "b727_pitch_hold"  # 0 == False, yet it is given
     assert b727.scenario({"beta0": 0}) == "b727_beta"
     assert b727.scenario({"beta0": None, "theta_command": None}) is None
+
+
+@pytest.mark.parametrize("pairs", [[1], "elevator_rad:theta_rad", 5, [None]])
+def test_linearize_pairs_are_a_list_of_strings(pairs):
+    with pytest.raises(TypeError, match=r"`pairs` is a list of 'INPUT:OUTPUT' strings; got "):
+        flightsim.linearize({"model": "b727"}, pairs)
+
+
+def test_save_refuses_a_plots_that_is_no_bool(tmp_path):
+    result = flightsim.glider(simulation__t_final=5.0)
+    with pytest.raises(TypeError, match=r"`plots` is True or False; got 'no'"):
+        result.save(tmp_path / "out", plots="no")
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_progress_that_cannot_be_called_is_refused_before_the_run(monkeypatch):
