@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from flightsim.errors import CaseError
-from flightsim.schema import Invalid, convert, describe
+from flightsim.schema import Invalid, convert, describe, is_bool, is_number
 
 MISSING = object()
 
@@ -83,6 +83,8 @@ class Expectations:
 def _parse_check(key: str, spec: object, path: tuple[str, ...]) -> Check:
     if not key or any(not part for part in key.split(".")):
         raise Invalid(path, "is not a dotted path into `results`")
+    if is_bool(spec) or is_number(spec):  # numpy's too, as Python's
+        spec = bool(spec) if is_bool(spec) else spec.item() if hasattr(spec, "item") else spec
     if isinstance(spec, bool | int | float | str) or spec is None:
         if isinstance(spec, float) and not math.isfinite(spec):
             raise Invalid(path, f"must be a finite number, got {spec}")
@@ -105,7 +107,8 @@ def _parse_check(key: str, spec: object, path: tuple[str, ...]) -> Check:
             raise Invalid(path, f"has `min` {low:g} above `max` {high:g}")
         return Check(key, "range", min=low, max=high)
     unknown = sorted(str(k) for k in keys - {"value", "tol", "min", "max"})
-    what = f"has the unknown key `{unknown[0]}`" if unknown else "mixes `value`/`tol` with `min`/`max`"
+    what = "mixes `value`/`tol` with `min`/`max`" if keys else "is an empty mapping"
+    what = f"has the unknown key `{unknown[0]}`" if unknown else what
     raise Invalid(path, f"{what}; a check is a literal, {{value, tol}} or {{min, max}}")
 
 

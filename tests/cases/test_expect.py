@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from flightsim.cases.expect import MISSING, Expectations, evaluate, lookup
@@ -38,10 +39,26 @@ def judge(spec: dict) -> list[tuple[str, bool]]:
         ({"modes.dutch_roll.zeta": {"max": 0.2}}, True),
         ({"modes.1.zeta": {"value": 1, "tol": 1e-12}}, True),
         ({"reaches_land": {"value": 1, "tol": 1}}, False),  # a bool is not a number
+        ({"reaches_land": np.True_}, True),  # numpy's literals, from the API
+        ({"count": np.int64(3)}, True),
+        ({"count": np.bool_(True)}, False),
     ],
 )
 def test_verdicts(spec, passed):
     assert judge(spec) == [(next(iter(spec)), passed)]
+
+
+@pytest.mark.parametrize(
+    ("spec", "words"),
+    [
+        ({}, "is an empty mapping"),
+        ({"value": 1, "max": 2}, "mixes `value`/`tol` with `min`/`max`"),
+        ({"valu": 1}, "has the unknown key `valu`"),
+    ],
+)
+def test_a_check_of_no_known_shape_says_what_is_wrong(spec, words):
+    with pytest.raises(CaseError, match=f"`expect.count` {words}; a check is a literal"):
+        judge({"count": spec})
 
 
 def test_failure_says_by_how_much():
