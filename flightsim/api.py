@@ -336,7 +336,7 @@ def _named(argument: str, names: tuple[str, ...], values) -> dict:
 
 def _given(overrides: Mapping | None, name: str) -> dict:
     """``overrides`` (dotted keys to values) as the cases module takes them, each naming its key."""
-    from flightsim.cases import Override
+    from flightsim.cases import Override, clash
 
     if overrides is None:
         return {}
@@ -344,8 +344,6 @@ def _given(overrides: Mapping | None, name: str) -> dict:
         raise TypeError(
             f"`{name}` maps dotted keys to values, such as {{'parameters.cl': 0.5}}; got {overrides!r}"
         )
-    from flightsim.cases import clash
-
     given: dict = {}
     for key, value in overrides.items():
         other = clash(key, given)

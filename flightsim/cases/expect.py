@@ -83,8 +83,8 @@ class Expectations:
 def _parse_check(key: str, spec: object, path: tuple[str, ...]) -> Check:
     if not key or any(not part for part in key.split(".")):
         raise Invalid(path, "is not a dotted path into `results`")
-    if is_bool(spec) or is_number(spec):  # numpy's too, as Python's
-        spec = bool(spec) if is_bool(spec) else spec.item() if hasattr(spec, "item") else spec
+    if (is_bool(spec) or is_number(spec)) and hasattr(spec, "item"):
+        spec = spec.item()  # numpy's literal as Python's
     if isinstance(spec, bool | int | float | str) or spec is None:
         if isinstance(spec, float) and not math.isfinite(spec):
             raise Invalid(path, f"must be a finite number, got {spec}")

@@ -297,11 +297,7 @@ def cl_study(case, progress=None) -> Study:
     }
     best_run = fly(dataclasses.replace(p, cl=result.best_cl), initial, case.simulation)
     best = Flight.of(best_run, p)
-    _touched_down(
-        np.array([np.nan if best.t_touchdown_s is None else best.t_touchdown_s]),
-        np.array([result.best_cl]),
-        case.simulation,
-    )
+    _touched_down(np.array([best.t_touchdown_s], dtype=float), np.array([result.best_cl]), case.simulation)
     results = {
         "best_cl": result.best_cl,
         "best_x_touchdown_ft": best.x_touchdown_ft,
