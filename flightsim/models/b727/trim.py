@@ -100,13 +100,17 @@ def solve(params: model.B727Params, command: Trim) -> Solution:
     state = _state(params, command.u_ftps, alpha, theta)
     f = model.rhs(0.0, state, params, model.Held((de, dt, 0.0, 0.0)))
     residual = max(float(np.max(np.abs(f[list(STEADY)]))), float(np.max(np.abs(found.fun))))
-    if not (
-        residual <= TOLERANCE and abs(theta) < model.ANGLE_LIMIT_RAD and abs(alpha) < model.ANGLE_LIMIT_RAD
-    ):
+    flight = f"has no steady flight at u = {command.u_ftps:g} ft/s, gamma = {command.gamma_rad:g} rad"
+    if not residual <= TOLERANCE:
         raise Invalid(
             ("trim",),
-            f"has no steady flight at u = {command.u_ftps:g} ft/s, gamma = {command.gamma_rad:g} rad: "
-            f"the root finder stopped with a residual of {residual:.3g} ({found.message})",
+            f"{flight}: the root finder stopped with a residual of {residual:.3g}, above {TOLERANCE:g}",
+        )
+    if not (abs(theta) < model.ANGLE_LIMIT_RAD and abs(alpha) < model.ANGLE_LIMIT_RAD):
+        raise Invalid(
+            ("trim",),
+            f"{flight}: the root found has alpha = {alpha:.4g} rad and theta = {theta:.4g} rad, "
+            f"beyond the model's +-{model.ANGLE_LIMIT_RAD:.5f} rad (85 deg)",
         )
     return Solution(state, (de, dt, 0.0, 0.0), residual, int(found.nfev))
 

@@ -11,6 +11,7 @@ import pytest
 import flightsim
 from flightsim.models.b727 import equations as model
 from flightsim.models.b727 import linear, trim
+from flightsim.schema import Invalid
 from tests.models.b727.flights import P
 
 
@@ -112,6 +113,29 @@ def test_a_bad_trim_exits_2_naming_the_key(cli, tmp_path, keys, message):
     assert result.exit_code == 2, result.output
     assert message in result.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_a_root_beyond_the_angle_limits_is_refused_saying_so(cli, tmp_path):
+    """At 20,000 ft/s the only root the finder reaches has wrapped angles: a converged root, but
+    no flight the equations can start from, and the message says which."""
+    result = cli(
+        *["b727", "--set", "trim.enabled=true", "--set", "trim.u_ftps=20000", "--set", "trim.gamma_rad=0.5"]
+    )
+    assert result.exit_code == 2, result.output
+    assert "`trim` has no steady flight at u = 20000 ft/s, gamma = 0.5 rad: the root found has alpha = " in (
+        result.stderr
+    )
+    assert "beyond the model's +-1.48353 rad (85 deg)." in result.stderr
+    assert result.stderr.count("\n") == 1 and "converged" not in result.stderr
+
+
+def test_a_root_finder_that_stops_short_is_reported_in_one_line(monkeypatch):
+    monkeypatch.setattr(trim, "TOLERANCE", 0.0)
+    with pytest.raises(Invalid) as err:
+        trim.solve(P, trim.Trim(enabled=True, u_ftps=20.0, gamma_rad=0.0))
+    message = str(err.value)
+    assert "the root finder stopped with a residual of " in message and message.endswith(", above 0.")
+    assert "\n" not in message
 
 
 def test_the_modes_are_taken_at_the_commanded_flight():
