@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 STABILITY_MARGIN = 1e-9
-"""Poles with a real part above ``-STABILITY_MARGIN * max(1, |largest pole|)`` count as unstable."""
+"""Poles with a real part above ``-margin(poles)`` (this times ``max(1, |largest pole|)``: :func:`margin`)
+count as unstable."""
 
 
 @dataclass(frozen=True)
@@ -34,8 +35,7 @@ class StateSpace:
 
     def is_stable(self, poles: np.ndarray | None = None) -> bool:
         poles = self.poles if poles is None else poles
-        scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
-        return bool(poles.size == 0 or np.max(poles.real) < -STABILITY_MARGIN * scale)
+        return bool(poles.size == 0 or np.max(poles.real) < -margin(poles))
 
     def dc_gain(self) -> float:
         """``G(0) = -c a^-1 b`` (the final value of the unit-step response when stable)."""
@@ -48,3 +48,9 @@ class StateSpace:
         m[:n, :n] = self.a
         m[:n, n] = self.b
         return m
+
+
+def margin(poles: np.ndarray) -> float:
+    """How close to the imaginary axis a pole of ``poles`` may come and count as on it:
+    :data:`STABILITY_MARGIN` times ``max(1, |largest pole|)``."""
+    return STABILITY_MARGIN * (max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0)

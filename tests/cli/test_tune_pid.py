@@ -248,3 +248,15 @@ def test_negative_gains_may_be_evaluated_when_not_tuning(cli, tmp_path):
     assert result.exit_code == 0, result.output
     initial = strict_json(tmp_path / "out" / "autopilot" / "summary.json")["results"]["initial"]
     assert initial["gains"]["kp"] == -0.1 and math.isfinite(initial["relative_gap"])
+
+
+def test_a_pole_on_the_imaginary_axis_to_rounding_is_not_called_unstable(cli, tmp_path):
+    """Ki = 1e-290 puts the integrator's pole at Re s = 0 to rounding: not stable (no final value
+    to measure against), but not a growing response either, and the words say which."""
+    result = cli("tune-pid", "--gains", "1,1e-290,0", "--no-tune", "--no-plots")
+    assert result.exit_code == 1
+    assert "the closed loop is not stable (a pole at Re s = " in result.stdout
+    assert ": on the imaginary axis to rounding), so overshoot" in result.stdout
+    assert "unstable" not in result.stdout
+    initial = strict_json(tmp_path / "out" / "autopilot" / "summary.json")["results"]["initial"]
+    assert initial["stable"] is False

@@ -13,7 +13,7 @@ from matplotlib.ticker import MultipleLocator
 from flightsim.analysis import frequency, lti
 from flightsim.models.autopilot import pid
 from flightsim.models.autopilot.equations import loop_tf
-from flightsim.models.autopilot.text import gains, gap_pct, pct
+from flightsim.models.autopilot.text import gains, gap_pct, instability, pct
 from flightsim.plots import MARK, Panel, Series, legend_below, panels
 
 
@@ -78,7 +78,7 @@ def bode_figure(tune) -> Figure:
 
 def _response(e: pid.Evaluation, t, y, label: str, color: str, width: float = 1.4) -> Response:
     if not e.stable:
-        text = f"{label} {gains(e.gains)}: unstable"
+        text = f"{label} {gains(e.gains)}: {instability(e)}"
     else:
         m = e.metrics
         text = (

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from flightsim.models import linear
 from flightsim.models.autopilot import pid
 from flightsim.models.autopilot.equations import Polynomial
 
@@ -32,12 +33,18 @@ def failures(tune) -> list[str]:
     return [f"the gains {gains(final.gains)} do not meet the specification: {misses}"]
 
 
+def instability(e: pid.Evaluation) -> str:
+    """ "unstable", or "not stable" for a loop whose least stable pole is on the imaginary axis to
+    rounding (:func:`flightsim.models.linear.margin`)."""
+    return "unstable" if float(np.max(e.poles.real)) > linear.margin(e.poles) else "not stable"
+
+
 def line(tune) -> str:
     e = tune.final
     what = "tuned" if tune.tuned is not None else "evaluated"
     verdict = "meets spec" if e.meets_spec else "misses spec"
     if not e.stable:
-        return f"{what} {gains(e.gains)}: unstable, {verdict}"
+        return f"{what} {gains(e.gains)}: {instability(e)}, {verdict}"
     return (
         f"{what} {gains(e.gains)}: gap {pct(gap_pct(e.relative_gap))}, "
         f"overshoot {pct(e.metrics.overshoot_pct)}, {verdict}"
@@ -110,9 +117,10 @@ def _misses(e: pid.Evaluation) -> str:
     """Every requirement ``e`` misses, in words."""
     if not e.stable:
         worst = float(np.max(e.poles.real))
+        where = ": on the imaginary axis to rounding" if instability(e) == "not stable" else ""
         return (
-            f"stability: the closed loop is unstable (a pole at Re s = {worst:+.4g} 1/s), so "
-            "overshoot, steady-state error and relative gap are undefined"
+            f"stability: the closed loop is {instability(e)} (a pole at Re s = {worst:+.4g} 1/s{where}), "
+            "so overshoot, steady-state error and relative gap are undefined"
         )
     return "; ".join(_miss(r, e) for r in e.failed())
 
