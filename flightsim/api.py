@@ -313,7 +313,7 @@ def run(
 
     if progress is not None and not callable(progress):
         raise TypeError(f"`progress` is a function of the share done, progress(fraction); got {progress!r}")
-    case = load(case)
+    case = studies.check_expect(load(case))
     if scheduler is None and workers is None:
         return Result(studies.judge(case, studies.study(case, progress)))
     from flightsim.integrate import distributed

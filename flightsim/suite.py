@@ -125,12 +125,9 @@ def _why_skipped(path: Path) -> str | None:
 def validate(path: Path, overrides: Overrides | None = None) -> Case:
     """The case in ``path`` with ``overrides`` (dotted keys, as ``--set`` gives them), validated,
     its ``expect:`` paths included, without running anything."""
-    from flightsim.cases.expect import check_paths
-    from flightsim.studies.paths import result_paths
+    from flightsim.studies import check_expect
 
-    case = load_case(path, overrides)
-    check_paths(case.expect, result_paths(case))
-    return case
+    return check_expect(load_case(path, overrides), overrides)
 
 
 BATCH_FILES = ("index.json", "report.html")

@@ -235,3 +235,15 @@ def test_the_bundled_scenarios_are_the_commands(cli):
     case_b = flightsim.b727(beta0=0.1, t_final=30.0)
     assert case_b.case.name == "b727_beta" and case_b.case.simulation.t_final == 30.0
     assert flightsim.glider(sweep_cl=(0.8, 1.0, 0.1)).case.name == "glider_cl_sweep"
+
+
+def test_run_refuses_an_expect_path_no_result_will_have_before_it_runs(monkeypatch):
+    from flightsim import studies
+
+    monkeypatch.setattr(studies, "study", lambda case, progress=None: pytest.fail("the case ran"))
+    with pytest.raises(flightsim.CaseError, match=r"`expect\.x_touchdwn_ft` names no result; did you mean"):
+        flightsim.run({"model": "glider", "expect": {"x_touchdwn_ft": 1}})
+    with pytest.raises(
+        flightsim.CaseError, match=r"`expect\.best_cll` names no result; did you mean `best_cl`"
+    ):
+        flightsim.glider(sweep_cl=(0.5, 1.0, 0.1), set={"expect.best_cll": 1})

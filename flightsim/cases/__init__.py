@@ -211,15 +211,23 @@ def _culprit(key: str, overrides: Mapping[str, Override]) -> str | None:
     """The option that set the offending ``key``, or a key inside it (``--set dispersion.n`` made
     a ``dispersion`` that disperses nothing), or, for a cross-field check such as
     `simulation.output_step` against `simulation.t_final`, a sibling of it; else None."""
-    for given, (_, option) in overrides.items():
-        if key == given or key.startswith(given + "."):
-            return option
+    option = set_by(key, overrides)
+    if option is not None:
+        return option
     for given, (_, option) in overrides.items():
         if key and given.startswith(key + "."):
             return option
     section = key.rpartition(".")[0]
     for given, (_, option) in overrides.items():
         if section and given.rpartition(".")[0] == section:
+            return option
+    return None
+
+
+def set_by(key: str, overrides: Overrides | None) -> str | None:
+    """The option of ``overrides`` that set ``key`` or a block holding it, if one did."""
+    for given, (_, option) in _overrides(overrides).items():
+        if key == given or key.startswith(given + "."):
             return option
     return None
 

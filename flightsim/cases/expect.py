@@ -195,7 +195,8 @@ def check_paths(expectations: Expectations, patterns: tuple[str, ...] | None) ->
     for check in [] if patterns is None else expectations.checks:
         if not any(matches(check.path, p) for p in patterns):
             shown = list(dict.fromkeys(_fill(p, check.path) for p in patterns))
-            raise CaseError(f"`expect.{check.path}` names no result{_nearest(check.path, shown)}")
+            key = f"expect.{check.path}"
+            raise CaseError(f"`{key}` names no result{_nearest(check.path, shown)}", key=key)
 
 
 def _fill(pattern: str, path: str) -> str:

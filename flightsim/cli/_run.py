@@ -118,6 +118,7 @@ def build(model: str, flags: dict, config: Path | None, *groups: dict):
     A case file of another model is refused."""
     from flightsim import models
     from flightsim.cases import bundled_case, default_case, load_case
+    from flightsim.studies import check_expect
 
     spec = models.get(model)
     overrides = merged(spec.overrides(flags, lambda name: "--" + name.replace("_", "-")), *groups)
@@ -142,7 +143,10 @@ def build(model: str, flags: dict, config: Path | None, *groups: dict):
             key="model",
             file=str(config),
         )
-    return case
+    try:
+        return check_expect(case, overrides)
+    except CaseError as err:
+        raise err.located(file=str(config) if config else "the command line") from None
 
 
 def command_of(model: str) -> str:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from flightsim import models
+from flightsim.errors import CaseError
 
 Progress = Callable[[float], None]
 
@@ -49,6 +50,28 @@ class Study:
     documents: dict[str, object] = field(default_factory=dict)
     data: object = None
     failures: list[str] = field(default_factory=list)
+
+
+def check_expect(case, overrides=None):
+    """``case``, once its ``expect:`` paths are known to be among the results its run will have
+    (:func:`flightsim.cases.expect.check_paths`): a typo is refused before anything runs, naming
+    the option of ``overrides`` (dotted keys, as :func:`flightsim.cases.load_case` takes them)
+    that set the path, if one did.
+
+    Raises
+    ------
+    CaseError
+        A path that no result of the run will have, with the nearest that it will.
+    """
+    from flightsim.cases import set_by
+    from flightsim.cases.expect import check_paths
+    from flightsim.studies.paths import result_paths
+
+    try:
+        check_paths(case.expect, result_paths(case))
+    except CaseError as err:
+        raise err.located(option=set_by(err.key or "", overrides)) from None
+    return case
 
 
 def study(case, progress: Progress | None = None) -> Study:

@@ -212,3 +212,48 @@ def test_a_cl_sweep_whose_flights_end_before_touchdown_is_refused_leaving_nothin
         "longer t_final.\n"
     )
     assert not (tmp_path / "o").exists()
+
+
+@pytest.fixture
+def no_run(monkeypatch):
+    """Fail the test if a case's study starts."""
+    from flightsim import studies
+
+    def study(case, progress=None):
+        raise AssertionError("the case ran")
+
+    monkeypatch.setattr(studies, "study", study)
+
+
+@pytest.mark.parametrize(
+    ("args", "where"),
+    [
+        (["--config", "typo.yaml"], "typo.yaml: `expect.best.cll` names no result; did you mean `best_cl`?"),
+        (
+            ["--sweep-cl", "0.5:1:0.1", "--set", "expect.bestcl=1"],
+            "option --set expect.bestcl: `expect.bestcl`",
+        ),
+        (
+            ["--set", "expect={x_touchdwn_ft: 1}"],
+            "option --set expect: `expect.x_touchdwn_ft` names no result",
+        ),
+    ],
+)
+def test_an_expect_path_no_result_will_have_is_refused_before_the_run(cli, tmp_path, no_run, args, where):
+    """`flightsim glider` judged its checks' paths only after the study (a whole sweep, to be
+    told of a typo); now before, as `flightsim run` and `check` do, naming the option that set it."""
+    (tmp_path / "typo.yaml").write_text(
+        "model: glider\nsweep: {cl: {start: 0.3, stop: 1.8, step: 0.1}}\nexpect: {best.cll: 1}\n"
+    )
+    result = cli("glider", *args)
+    assert result.exit_code == 2, result.output
+    assert result.stderr == f"Error: {where}" + result.stderr.partition(where)[2]
+    assert result.stderr.count("\n") == 1
+    assert files_under(tmp_path) == ["typo.yaml"]
+
+
+def test_run_names_the_file_and_the_option_that_set_a_bad_expect_path(cli, tmp_path):
+    (tmp_path / "g.yaml").write_text("model: glider\n")
+    result = cli("run", "g.yaml", "--set", "expect.nosuch=1")
+    assert result.exit_code == 2, result.output
+    assert "g.yaml, option --set expect.nosuch: `expect.nosuch` names no result;" in result.stdout
