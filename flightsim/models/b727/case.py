@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import stat
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,13 +66,19 @@ def _gains(cls: type, value: object, path: tuple[str, ...], default: object = No
 def _tuned(file: Path, path: tuple[str, ...], loop: str) -> dict:
     """The gains ``results.tuned.gains`` of a tune-pid ``summary.json``, on the loop's own plant."""
     try:
-        if file.stat().st_size > MAX_SUMMARY_BYTES:
-            raise Invalid(
-                path, f"names {file}, over {MAX_SUMMARY_BYTES:,} bytes: not a tune-pid summary.json"
-            )
-        summary = json.loads(file.read_text(encoding="utf-8"))
+        regular = stat.S_ISREG(file.stat().st_mode)  # a FIFO would block, /dev/zero never end
+        raw = None
+        if regular:
+            with file.open("rb") as handle:
+                raw = handle.read(MAX_SUMMARY_BYTES + 1)
     except OSError as err:
         raise Invalid(path, f"cannot read {file}: {err.strerror or err}") from None
+    if raw is None:
+        raise Invalid(path, f"names {file}, which is not a file (a tune-pid summary.json)")
+    if len(raw) > MAX_SUMMARY_BYTES:
+        raise Invalid(path, f"names {file}, over {MAX_SUMMARY_BYTES:,} bytes: not a tune-pid summary.json")
+    try:
+        summary = json.loads(raw.decode("utf-8"))
     except (ValueError, UnicodeDecodeError):
         raise Invalid(path, f"names {file}, which is not JSON (a tune-pid summary.json)") from None
     results = summary.get("results") if isinstance(summary, Mapping) else None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import os
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from flightsim.analysis import tracking
 from flightsim.cases import default_case
 from flightsim.models import loops
 from flightsim.models.b727 import autopilot as ap
+from flightsim.models.b727 import case as case_module
 from flightsim.models.b727 import closed_loop, linear
 from flightsim.models.b727 import equations as model
 from tests.conftest import CONFIGS
@@ -368,3 +370,21 @@ def test_gains_written_in_part_keep_the_loops_own_defaults():
     assert case.autopilot.pitch.gains == dataclasses.replace(ap.PITCH_GAINS, kp=2.0)
     bank = flightsim.load({"model": "b727", "autopilot": {"bank": {"gains": {"derivative": "measurement"}}}})
     assert bank.autopilot.bank.gains == dataclasses.replace(ap.BANK_GAINS, derivative="measurement")
+
+
+@pytest.mark.parametrize("source", ["/dev/zero", "fifo", "big.json"])
+def test_gains_from_a_device_a_pipe_or_a_huge_file_are_refused_without_reading_on(source, cli, tmp_path):
+    """`/dev/zero` has no size to check and no end: read whole, it filled the machine's memory;
+    a FIFO with no writer blocked the run. Neither is a summary.json, and a file is read no further
+    than its limit."""
+    if source == "fifo":
+        os.mkfifo(tmp_path / source)
+    elif source == "big.json":
+        (tmp_path / source).write_text(" " * (case_module.MAX_SUMMARY_BYTES + 1))
+    result = cli(
+        "b727", "--autopilot", "pitch", "--set", f"autopilot.pitch.gains.from={source}", "--out", "bad"
+    )
+    assert result.exit_code == 2, result.output
+    words = "over" if source == "big.json" else "which is not a file (a tune-pid summary.json)"
+    assert f"`autopilot.pitch.gains.from` names {source}" in result.stderr and words in result.stderr
+    assert not (tmp_path / "bad").exists()
