@@ -31,6 +31,7 @@ from flightsim.integrate.results import (
     Settings,
     gather_hits,
     merged,
+    too_long,
 )
 from flightsim.integrate.rk45 import Batch, Outcomes
 from flightsim.integrate.single import Progress, Rhs, simulate
@@ -262,10 +263,12 @@ def _stops(breakpoints, t0: float, ends: np.ndarray) -> np.ndarray:
     return np.concatenate([stops, ends[:, None]], axis=1)
 
 
-def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outcomes:
+def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress, deadline=None) -> Outcomes:
+    """The batch RK45 on every case; the cases still running at ``deadline`` (``time.perf_counter``;
+    by default ``simulation.max_wall_time_s`` from now) fail."""
     batch = Batch(rhs, params, events, settings, stops, ends)
     limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
-    deadline = time.perf_counter() + limit
+    deadline = time.perf_counter() + limit if deadline is None else deadline
     batch.start(t0, y0)
     marks = _PaceMarks(batch)
     steps = 0
@@ -284,16 +287,26 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
     """:func:`_rk45` on consecutive chunks of equal size, at most :data:`CHUNK_CASES` cases,
     gathered into one Outcomes.
 
-    BLAS runs on one thread meanwhile (:func:`~flightsim.integrate.threads.one_blas_thread`).
+    The wall-clock limit is the whole call's, as the compiled kernel's is: the cases still running
+    when it passes fail, and so do those of the chunks not yet started (a chunk's own limit let a
+    batch of 16 chunks run 16 times over it). BLAS runs on one thread meanwhile
+    (:func:`~flightsim.integrate.threads.one_blas_thread`).
     """
     n_states, n = y0.shape
     if n <= CHUNK_CASES:
         with one_blas_thread():
             return _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
     out = Outcomes(n_states, n, events)
+    limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
+    deadline = time.perf_counter() + limit
     size = -(-n // -(-n // CHUNK_CASES))  # n over the fewest chunks of at most CHUNK_CASES, rounded up
     for start in range(0, n, size):
         cases = np.arange(start, min(start + size, n))
+        if time.perf_counter() > deadline:
+            out.status[cases], out.t_end[cases], out.final[:, cases] = -1, np.nan, np.nan
+            why = f"the integration failed at t = {t0:.6g} s: {too_long(limit)}."
+            out.messages[start : start + cases.size] = [why] * cases.size
+            continue
         told = None
         if progress is not None:
             told = lambda fraction, a=start, size=cases.size: progress((a + fraction * size) / n)  # noqa: E731
@@ -308,6 +321,7 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
                 stops[cases],
                 ends[cases],
                 told,
+                deadline,
             )
         out.status[cases], out.t_end[cases], out.final[:, cases] = part.status, part.t_end, part.final
         out.nfev[cases], out.n_steps[cases] = part.nfev, part.n_steps
@@ -332,7 +346,7 @@ def _guard(batch: Batch, deadline: float, limit: float) -> None:
     if late.any():
         batch._fail(
             np.flatnonzero(late & ~huge),
-            f"ran longer than {limit:g} s of wall time (simulation.max_wall_time_s)",
+            too_long(limit),
         )
     if huge.any() or late.any():
         batch._retire(huge | late)

@@ -39,7 +39,7 @@ import types
 import numpy as np
 
 from flightsim.integrate import _kernel
-from flightsim.integrate.results import LARGE, MAX_EVALUATIONS, MAX_WALL_TIME_S
+from flightsim.integrate.results import LARGE, MAX_EVALUATIONS, MAX_WALL_TIME_S, too_long
 from flightsim.integrate.rk45 import Outcomes
 
 INSTALL = 'pip install "flightsim[fast]"'
@@ -311,10 +311,7 @@ def _out_of_time(out: Outcomes, cases: np.ndarray, limit: float, t: np.ndarray) 
     for i in cases:
         out.status[i] = -1
         out.t_end[i] = out.final[:, i] = np.nan
-        out.messages[i] = (
-            f"the integration failed at t = {t[i]:.6g} s: ran longer than {limit:g} s of wall "
-            "time (simulation.max_wall_time_s)."
-        )
+        out.messages[i] = f"the integration failed at t = {t[i]:.6g} s: {too_long(limit)}."
 
 
 def _gather(out: Outcomes, events, hits: np.ndarray, cases: np.ndarray) -> None:

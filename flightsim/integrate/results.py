@@ -22,6 +22,11 @@ with an answer no finite integration could give (a touchdown at t = 0). Such a r
 as a numerical failure instead."""
 
 
+def too_long(limit: float) -> str:
+    """Why a case stopped at its wall-clock limit, in the runner's words (every kernel's)."""
+    return f"ran longer than {limit:g} s of wall time (simulation.max_wall_time_s)"
+
+
 @dataclass(frozen=True)
 class Settings:
     """What the runner needs to know; a case's ``simulation`` section is one."""

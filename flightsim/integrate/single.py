@@ -34,6 +34,7 @@ from flightsim.integrate.results import (
     Settings,
     SolverStats,
     Trajectory,
+    too_long,
 )
 
 Rhs = Callable[[float, np.ndarray, object], np.ndarray]
@@ -169,9 +170,7 @@ class _Guarded:
     def _look(self, t: float) -> None:
         """The wall-time guard, and the progress so far (the furthest stage time reached)."""
         if time.perf_counter() > self.deadline:
-            raise _NonFinite(
-                t, f"ran longer than {self.max_wall_time_s:g} s of wall time (simulation.max_wall_time_s)"
-            )
+            raise _NonFinite(t, too_long(self.max_wall_time_s))
         if self.progress is not None:
             self.reached = max(self.reached, t)
             self.progress((self.reached - self.t0) / (self.t_final - self.t0))

@@ -344,6 +344,44 @@ def test_a_large_batch_is_cut_into_chunks_of_equal_size(monkeypatch):
     assert sizes == [15] * 6
 
 
+def test_the_wall_clock_limit_is_the_whole_batchs_not_each_chunks(monkeypatch):
+    """Each chunk had its own limit: a batch of 16 chunks ran for 16 limits before it failed. The
+    clock here passes the limit while the first chunk steps: its running cases fail, and the
+    chunks after it fail unstarted (their right-hand side is never called)."""
+    from flightsim.integrate import batch as runner
+
+    evaluations = []
+
+    def rhs(t, y, p):
+        evaluations.append(float(np.min(p.cl)))
+        return model.rhs(t, y, p)
+
+    class Clock:  # past the limit once the right-hand side has run 30 times
+        @staticmethod
+        def perf_counter():
+            return 0.0 if len(evaluations) < 30 else 1e9
+
+    monkeypatch.setattr(runner, "CHUNK_CASES", 16)
+    monkeypatch.setattr(runner, "time", Clock)
+    cl = np.linspace(0.3, 1.8, 90)  # six chunks of 15
+    settings = dataclasses.replace(SETTINGS, max_wall_time_s=1.0)
+    out = simulate_batch(
+        rhs,
+        np.repeat(Y0.vector()[:, None], 90, axis=1),
+        per_case(P, cl=cl),
+        settings,
+        names=NAMES,
+        events=EVENTS,
+        workers=1,
+    )
+    assert set(evaluations) == {cl[0]}  # the first chunk's cases alone were flown
+    assert np.all(out.status == -1)
+    why = "ran longer than 1 s of wall time (simulation.max_wall_time_s)."
+    assert all(m.endswith(why) for m in out.messages)
+    assert list(out.messages[15:]) == [f"the integration failed at t = 0 s: {why}"] * 75
+    assert not any(m.startswith("the integration failed at t = 0 s") for m in out.messages[:15])
+
+
 def test_blas_runs_on_one_thread_while_the_batch_steps(monkeypatch):
     from flightsim.integrate.threads import blas_threads
 
