@@ -88,7 +88,7 @@ def command(
         _check_junit(junit, out, names, files)
         check_writable(junit, folder=False)
     if github.active(os.environ) and os.environ.get("GITHUB_STEP_SUMMARY"):
-        _check_step_summary(os.environ["GITHUB_STEP_SUMMARY"])
+        _check_step_summary(os.environ["GITHUB_STEP_SUMMARY"], out, names, files, junit)
     verbosity = verbose - quiet
     # A run stopped before its end (Ctrl-C, SIGTERM) leaves DIR as it was.
     written = [out / name for name in names]
@@ -115,31 +115,41 @@ def command(
 
 
 def _check_junit(junit: Path, out: Path, names: list[str], files: list[Path]) -> None:
-    """Refuse a ``--junit`` file that is ``DIR`` (or above it), that the batch itself writes
-    (``DIR/index.json``, ``DIR/report.html``, anything in a case's folder) or that is one of its
-    case ``files``: one would overwrite the other. (An existing folder is click's to refuse.)"""
+    """Refuse a ``--junit`` file that :func:`_clash` finds in the batch's way. (An existing folder
+    is click's to refuse.)"""
+    why = _clash(junit, out, names, files)
+    if why is not None:
+        raise click.BadParameter(f"{junit} {why}", param_hint="'--junit'")
+
+
+def _clash(path: Path, out: Path, names: list[str], files: list[Path]) -> str | None:
+    """Why a file the batch writes beside its folder (``--junit``, GitHub's step summary) cannot
+    be ``path``, with what to do: it is one of the case ``files``, ``DIR`` or above it, or
+    something the batch itself writes (``DIR/index.json``, ``DIR/report.html``, anything in a
+    case's folder), and one would overwrite the other. None if it can be."""
     from flightsim import suite
 
-    target, folder = Path(os.path.realpath(junit)), Path(os.path.realpath(out))  # realpath: no loop error
-    if any(target == Path(os.path.realpath(path)) for path in files):
-        raise click.BadParameter(
-            f"{junit} is one of the case files the batch reads; give another path", param_hint="'--junit'"
-        )
-    ours = [folder / name for name in (*suite.BATCH_FILES, *names)]
+    target, folder = Path(os.path.realpath(path)), Path(os.path.realpath(out))  # realpath: no loop error
+    if any(target == Path(os.path.realpath(file)) for file in files):
+        return "is one of the case files the batch reads; give another path"
     if folder.is_relative_to(target):
-        why = f"is the batch's folder {out}, or above it; give a file"
-        raise click.BadParameter(f"{junit} {why}", param_hint="'--junit'")
-    if any(target.is_relative_to(path) for path in ours):
-        raise click.BadParameter(
-            f"{junit} is among what the batch writes in {out} ({', '.join(suite.BATCH_FILES)}, the "
-            "cases' folders); give another path",
-            param_hint="'--junit'",
+        return f"is the batch's folder {out}, or above it; give a file"
+    if any(target.is_relative_to(folder / name) for name in (*suite.BATCH_FILES, *names)):
+        return (
+            f"is among what the batch writes in {out} ({', '.join(suite.BATCH_FILES)}, the cases' "
+            "folders); give another path"
         )
+    return None
 
 
-def _check_step_summary(path: str) -> None:
-    """GitHub's step summary is appended to when the batch ends: open it so now (GitHub makes the
-    file; without a reader, a pipe refuses at once rather than wait)."""
+def _check_step_summary(path: str, out: Path, names: list[str], files: list[Path], junit) -> None:
+    """GitHub's step summary is appended to when the batch ends: refuse one in the batch's way
+    (:func:`_clash`, or the ``--junit`` file), then open it so now (GitHub makes the file; without
+    a reader, a pipe refuses at once rather than wait)."""
+    same = junit is not None and os.path.realpath(path) == os.path.realpath(junit)
+    why = "is the --junit file; give another path" if same else _clash(Path(path), out, names, files)
+    if why is not None:
+        fail(f"GITHUB_STEP_SUMMARY (the step summary) names {path}, which {why}.", EXIT_BAD_INPUT)
     try:
         os.close(os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NONBLOCK, 0o666))
     except OSError as err:

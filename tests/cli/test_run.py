@@ -424,3 +424,32 @@ def test_run_refuses_a_junit_file_that_is_one_of_its_case_files(cli, tmp_path):
     assert result.exit_code == 2
     assert "Invalid value for '--junit': good.yaml is one of the case files the batch reads" in result.stderr
     assert (tmp_path / "good.yaml").read_text() == before and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("summary", "why"),
+    [
+        ("gh/good.yaml", "is one of the case files the batch reads; give another path"),
+        ("out/good/summary.json", "is among what the batch writes in out (index.json, report.html, the"),
+        ("out/index.json", "is among what the batch writes in out"),
+        ("report.xml", "is the --junit file; give another path"),
+    ],
+)
+def test_run_refuses_a_github_step_summary_in_the_batchs_way(cli, tmp_path, monkeypatch, summary, why):
+    """GitHub's step summary is appended to at the end: pointed at a case file, a result or the
+    JUnit file, it left broken YAML, JSON or XML behind; refused as `--junit` there is."""
+    (tmp_path / "gh").mkdir()
+    write_case(tmp_path / "gh", "good", "  reaches_land: true\n")
+    before = (tmp_path / "gh" / "good.yaml").read_text()
+    monkeypatch.setenv("GITHUB_ACTIONS", "true")
+    monkeypatch.setenv("GITHUB_STEP_SUMMARY", summary)
+    result = cli("run", "gh", "--no-plots", "--junit", "report.xml")
+    assert result.exit_code == 2, result.output
+    assert (
+        result.stderr
+        == f"Error: GITHUB_STEP_SUMMARY (the step summary) names {summary}, which "
+        + (result.stderr.partition(" which ")[2])
+    )
+    assert why in result.stderr and result.stderr.count("\n") == 1
+    assert (tmp_path / "gh" / "good.yaml").read_text() == before
+    assert not (tmp_path / "out").exists() and not (tmp_path / "report.xml").exists()
