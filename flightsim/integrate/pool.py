@@ -240,6 +240,9 @@ def _stop(executor) -> None:
         process.terminate()
     for process in processes:
         process.join(timeout=5)
+        if process.is_alive():  # SIGTERM unwinds a worker (:func:`_worker_setup`); this one is stuck
+            process.kill()
+            process.join(timeout=5)
     # The pool's manager thread now closes the pool's pipes. Left running, it races the
     # interpreter's exit: CPython's exit hook for process pools (``_python_exit``) writes to one
     # of those pipes without the lock their closing takes, and a write to a pipe closed just then
@@ -249,15 +252,22 @@ def _stop(executor) -> None:
 
 
 def _worker_setup() -> None:
-    """In each worker: Ctrl-C is the parent's to handle (it stops the workers), SIGTERM kills, and
-    a watchdog thread ends the worker as soon as its parent is gone, even mid-chunk."""
+    """In each worker: Ctrl-C is the parent's to handle (it stops the workers); SIGTERM, which it
+    stops them with, exits through the worker's ``finally`` blocks and finalizers, so that a job
+    stopped mid-way removes its temporary files (a table spooled to disk, files staged for an
+    output folder); a watchdog thread ends the worker as soon as its parent is gone, even
+    mid-chunk."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, _exit_now)
     parent = multiprocessing.parent_process()
     if parent is not None:
         threading.Thread(target=_exit_with, args=(parent,), daemon=True).start()
+
+
+def _exit_now(signum, frame) -> None:
+    raise SystemExit(128 + signum)
 
 
 def _exit_with(parent) -> None:

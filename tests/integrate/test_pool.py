@@ -151,3 +151,31 @@ def test_only_a_few_windows_are_asked_for_and_queued_at_a_time_and_an_early_stop
     assert asked == [0, 1, 2, 3] and submitted == [0, 1, 2, 3, 4, 5, 6, 7]
     handed.close()
     assert len(cancelled) == 4  # windows 2 and 3, still queued, are cancelled
+
+
+def _spool_and_wait(folder: str) -> None:
+    from pathlib import Path
+
+    from flightsim.output import SpooledTable
+
+    table = SpooledTable()
+    table.append({"x": np.arange(3.0)})
+    (Path(folder) / "spooled").write_text(str(table.folder))
+    time.sleep(120)
+
+
+def test_a_worker_stopped_mid_job_removes_its_temporary_files(tmp_path):
+    """Ctrl-C stops the workers with SIGTERM; a worker that died of it at once left the folder
+    its job spooled a table to (`flightsim run --jobs 2`, interrupted). It now unwinds first."""
+    from pathlib import Path
+
+    flag = tmp_path / "spooled"
+    with pytest.raises(KeyboardInterrupt), pool.executor(1) as running:
+        running.submit(_spool_and_wait, str(tmp_path))
+        for _ in range(600):
+            if flag.exists() and flag.read_text():
+                break
+            time.sleep(0.05)
+        raise KeyboardInterrupt
+    spooled = Path(flag.read_text())
+    assert spooled.name.startswith("flightsim-table-") and not spooled.exists()
