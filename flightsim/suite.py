@@ -119,6 +119,10 @@ def _why_skipped(path: Path) -> str | None:
         return None  # skipped quietly
     if path.is_dir():
         return "a folder (folders are not searched recursively)"
+    if path.is_symlink() and not path.exists():
+        return "a link to nothing"
+    if path.suffix in SUFFIXES:
+        return "not a regular file"
     return "not a *.yaml or *.yml file"
 
 

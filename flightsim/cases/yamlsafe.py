@@ -162,8 +162,8 @@ def _check_nodes(root: yaml.Node, source: str) -> None:
         if size > MAX_NODES:
             raise _bad(
                 source,
-                f"`{path or '<top level>'}` expands to more than {MAX_NODES:,} nodes "
-                "through aliases; a case file is far smaller.",
+                f"`{path or '<top level>'}` holds more than {MAX_NODES:,} nodes (an alias counted "
+                "as what it expands to); a case file is far smaller.",
             )
         sizes[key] = size
         return size

@@ -53,8 +53,16 @@ def test_alias_bomb_is_refused_without_expanding():
     for i, name in enumerate("bcdefghij"):
         prev = "abcdefghij"[i]
         levels.append(f"{name}: &{name} [" + ", ".join([f"*{prev}"] * 10) + "]")
-    with pytest.raises(CaseError, match="expands to more than"):
+    with pytest.raises(
+        CaseError, match=r"holds more than 100,000 nodes \(an alias counted as what it expands"
+    ):
         parse_yaml("\n".join(levels), source="bomb.yaml")  # 10**10 nodes if expanded
+
+
+def test_a_file_of_too_many_plain_keys_is_refused_without_a_word_of_aliases():
+    text = "".join(f"k{i}: 1\n" for i in range(60_000))  # 600 kB: within the size limit
+    with pytest.raises(CaseError, match=r"^many\.yaml: `<top level>` holds more than 100,000 nodes"):
+        parse_yaml(text, source="many.yaml")
 
 
 def test_modest_aliases_are_fine():

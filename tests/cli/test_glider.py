@@ -110,7 +110,7 @@ ALIAS_BOMB = (
 
 
 BAD_CASES = [
-    (ALIAS_BOMB, "expands to more than 100,000 nodes through aliases"),
+    (ALIAS_BOMB, "holds more than 100,000 nodes (an alias counted as what it expands to)"),
     ("model: glider\nsimulation: {rtol: -1}\n", "`simulation.rtol` must be > 0"),
     ("model: glider\nsimulation: {rtoll: 1e-6}\n", "did you mean `simulation.rtol`?"),
     ("model: glider\nparameters: {cl: yes}\n", "`parameters.cl` must be a number, got true"),

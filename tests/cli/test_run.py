@@ -217,6 +217,20 @@ def test_yml_files_are_read_and_other_files_named_as_skipped(cli, tmp_path):
     assert result.stderr == f"skipped {tmp_path / 'notes.txt'}: not a *.yaml or *.yml file\n"
 
 
+def test_a_case_file_that_is_a_link_to_nothing_or_a_pipe_is_named_as_such(cli, tmp_path):
+    import os
+
+    write_case(tmp_path, "a", "  reaches_land: true\n")
+    (tmp_path / "gone.yaml").symlink_to(tmp_path / "nowhere.yaml")
+    os.mkfifo(tmp_path / "pipe.yaml")  # never opened: it would wait for a writer
+    result = cli("run", tmp_path, "--no-plots")
+    assert result.exit_code == 0, result.output
+    assert result.stderr == (
+        f"skipped {tmp_path / 'gone.yaml'}: a link to nothing\n"
+        f"skipped {tmp_path / 'pipe.yaml'}: not a regular file\n"
+    )
+
+
 def test_k_runs_the_cases_whose_name_matches(cli, tmp_path):
     for name in ("glide_a", "glide_b", "other"):
         write_case(tmp_path, name, "  reaches_land: true\n")
