@@ -161,11 +161,14 @@ class Result:
             ``format`` is not one of the three, ``dpi`` is not between 20 and 1200, or ``title``
             holds math text (between $ signs) that matplotlib cannot draw.
         TypeError
-            ``dpi`` is not a number, ``title`` not a string or ``plots`` not a bool.
+            ``folder`` is not a path, ``dpi`` not a number, ``title`` not a string or ``plots``
+            not a bool.
         """
         from flightsim import plots as drawing
         from flightsim import studies
 
+        if not isinstance(folder, str | os.PathLike):
+            raise TypeError(f"`folder` is the path of a folder to write into; got {folder!r}")
         if not isinstance(plots, bool):
             raise TypeError(f"`plots` is True or False; got {plots!r}")
         rendering = drawing.Rendering(format, dpi, title)

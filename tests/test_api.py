@@ -206,6 +206,13 @@ def test_save_refuses_a_plots_that_is_no_bool(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.parametrize("folder", [5, None, b"out"])
+def test_save_refuses_a_folder_that_is_no_path(tmp_path, folder):
+    result = flightsim.glider(simulation__t_final=5.0)
+    with pytest.raises(TypeError, match=rf"^`folder` is the path of a folder to write into; got {folder!r}$"):
+        result.save(folder)
+
+
 def test_a_progress_that_cannot_be_called_is_refused_before_the_run(monkeypatch):
     from flightsim import studies
 
