@@ -112,10 +112,11 @@ def reports_errors(command):
     return wrapper
 
 
-def build(model: str, flags: dict, config: Path | None, *groups: dict):
-    """The case to run: ``config`` if given, else the bundled scenario the ``flags`` choose, else
-    the model's defaults; the flags' keys (the model's table) and ``groups`` of overrides on top.
-    A case file of another model is refused."""
+def build(model: str, flags: dict, config: Path | None, *groups: dict) -> tuple:
+    """The case to run and the overrides it was built with (for :func:`run_case` to name the
+    option of a key the run refuses): ``config`` if given, else the bundled scenario the
+    ``flags`` choose, else the model's defaults; the flags' keys (the model's table) and
+    ``groups`` of overrides on top. A case file of another model is refused."""
     from flightsim import models
     from flightsim.cases import bundled_case, default_case, load_case
     from flightsim.studies import check_expect
@@ -144,7 +145,7 @@ def build(model: str, flags: dict, config: Path | None, *groups: dict):
             file=str(config),
         )
     try:
-        return check_expect(case, overrides)
+        return check_expect(case, overrides), overrides
     except CaseError as err:
         raise err.located(file=str(config) if config else "the command line") from None
 
@@ -193,7 +194,7 @@ def cluster(scheduler: str | None, workers: int | None) -> Iterator[None]:
 
 
 def run_case(
-    case,
+    built: tuple,
     config: Path | None,
     out: Path | None,
     plots: bool,
@@ -201,22 +202,26 @@ def run_case(
     scheduler: str | None = None,
     workers: int | None = None,
 ) -> None:
-    """Run ``case``, print the answer and the checks, write the files, exit with the verdict.
+    """Run the case :func:`build` ``built``, print the answer and the checks, write the files,
+    exit with the verdict.
 
     ``rendering`` (a :class:`flightsim.plots.Rendering`) says the figures' format, dpi and title;
     ``scheduler`` and ``workers`` where a large batch runs (:func:`cluster`).
     """
     from flightsim import progress, text
+    from flightsim.cases import set_by
     from flightsim.studies import execute
 
+    case, overrides = built
     out = out or Path("out") / case.name
     try:
         with progress.to_stderr(), cluster(scheduler, workers):
             report = execute(
                 case, out, plots=plots, rendering=rendering, progress=progress.callback(case.name)
             )
-    except CaseError as err:
-        raise err.located(file=str(config) if config else "the command line") from None
+    except CaseError as err:  # a key the run refuses (a trim it cannot find): who set it
+        where = str(config) if config else "the command line"
+        raise err.located(file=where, option=set_by(err.key or "", overrides)) from None
     say(text.answer(case, report.study))
     for failure in report.study.failures:
         say(f"  FAIL  {failure}")

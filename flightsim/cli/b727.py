@@ -106,8 +106,8 @@ def command(
         "autopilot": autopilot,
         "theta_command": theta_command,
     }
-    case = build(MODEL, flags, config, initial, inputs, settings)
-    run_case(case, config, out, not no_plots, rendering, scheduler, workers)
+    built = build(MODEL, flags, config, initial, inputs, settings)
+    run_case(built, config, out, not no_plots, rendering, scheduler, workers)
 
 
 command.model = MODEL

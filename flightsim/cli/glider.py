@@ -38,8 +38,8 @@ def command(cl, sweep_cl, config, settings, out, no_plots, rendering, scheduler,
     """Can the glider fly from the 2000 ft mountain to the land 20,000 ft away?"""
     if cl is not None and sweep_cl is not None:
         raise click.UsageError("--cl and --sweep-cl exclude each other: one flight, or a sweep.")
-    case = build(MODEL, {"cl": cl, "sweep_cl": sweep_cl}, config, settings)
-    run_case(case, config, out, not no_plots, rendering, scheduler, workers)
+    built = build(MODEL, {"cl": cl, "sweep_cl": sweep_cl}, config, settings)
+    run_case(built, config, out, not no_plots, rendering, scheduler, workers)
 
 
 command.model = MODEL

@@ -37,8 +37,8 @@ def command(gains, no_tune, config, settings, out, no_plots, rendering):
     Exit 0 when the tuned (or, with --no-tune, the evaluated) gains meet the specification,
     1 when they cannot.
     """
-    case = build(MODEL, {"gains": gains, "no_tune": no_tune}, config, settings)
-    run_case(case, config, out, not no_plots, rendering)
+    built = build(MODEL, {"gains": gains, "no_tune": no_tune}, config, settings)
+    run_case(built, config, out, not no_plots, rendering)
 
 
 command.model = MODEL

@@ -262,3 +262,25 @@ def test_help_lists_the_command_and_its_options(cli):
     text = cli("b727", "--help").stdout
     for option in ("--alpha0", "--beta0", "--t-final", "--initial", "--input", "--config", "--set", "--out"):
         assert option in text
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (
+            ["--tf", "elevator_rad:psi_rad"],
+            "Error: option --tf: `linearize.transfer_functions` elevator_rad:psi_rad",
+        ),
+        (
+            ["--set", "trim.enabled=true", "--set", "trim.u_ftps=-832"],
+            "Error: option --set trim.u_ftps: `trim.u_ftps` must be > -u0 = -832, got -832.",
+        ),
+    ],
+)
+def test_a_key_refused_once_the_case_is_built_names_the_option_that_set_it(cli, tmp_path, args, words):
+    """Refusals found as the run starts (a transfer function the linear model has not, a trim speed
+    the aircraft cannot fly) said "the command line:"; they name the option, as load-time ones do."""
+    result = cli("b727", *args, "--out", "bad")
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith(words) and result.stderr.count("\n") == 1
+    assert not (tmp_path / "bad").exists()

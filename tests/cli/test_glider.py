@@ -207,9 +207,9 @@ def test_a_cl_sweep_whose_flights_end_before_touchdown_is_refused_leaving_nothin
     result = cli("glider", "--sweep-cl", "0.3:1.8:0.5", *short, "--out", "o", *plots)
     assert result.exit_code == 2
     assert result.stderr == (
-        "Error: the command line: `simulation.t_final` = 300 s ends 3 of 4 flights of the CL sweep "
-        "before touchdown (CL 0.8 to 1.8); the CL study compares the ranges at touchdown: give a "
-        "longer t_final.\n"
+        "Error: option --set simulation.t_final: `simulation.t_final` = 300 s ends 3 of 4 flights of "
+        "the CL sweep before touchdown (CL 0.8 to 1.8); the CL study compares the ranges at "
+        "touchdown: give a longer t_final.\n"
     )
     assert not (tmp_path / "o").exists()
 

@@ -150,6 +150,8 @@ class B727Case(FlightCase, Case):
                 f"must be > -u0 = {-u0:g} (the forward speed U = u0 + u must be positive), "
                 f"got {self.initial.u_ftps:g}",
             )
+        if self.trim.enabled and self.trim.u_ftps <= -u0:  # trim.solve's own check, before the run
+            raise Invalid(("trim", "u_ftps"), f"must be > -u0 = {-u0:g}, got {self.trim.u_ftps:g}")
         self._check_autopilot()
         if self.trim.enabled and (self.sweep is not None or self.dispersion is not None):
             raise Invalid(
