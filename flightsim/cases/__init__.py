@@ -191,8 +191,7 @@ def case_from_mapping(data: object, source: str | None, overrides: Overrides | N
         try:
             _set_path(data, key.split("."), value)
         except Invalid as err:
-            needed = f" (needed for option {option})" if option else ""
-            raise CaseError(f"{err.message}{needed}", key=err.key, file=source) from None
+            raise CaseError(err.message, key=err.key, file=source, option=option) from None
     model = data.get("model")
     known = models.names()
     if not isinstance(model, str) or model not in known:
@@ -277,7 +276,8 @@ def _set_path(data: dict, parts: list[str], value: object) -> None:
     if child is None:
         child = {}
     elif not isinstance(child, Mapping):
-        raise Invalid(head, f"must be a mapping, got {describe(child)}")
+        what = "a list: set the whole list" if isinstance(child, list) else describe(child)
+        raise Invalid(head, f"holds no keys to set (it is {what})")
     child = dict(child)
     data[head] = child
     try:

@@ -284,3 +284,16 @@ def test_a_key_refused_once_the_case_is_built_names_the_option_that_set_it(cli, 
     assert result.exit_code == 2, result.output
     assert result.stderr.startswith(words) and result.stderr.count("\n") == 1
     assert not (tmp_path / "bad").exists()
+
+
+def test_a_set_that_steps_into_a_list_names_its_option_and_says_to_set_the_list(cli, tmp_path):
+    (tmp_path / "tab.yaml").write_text(
+        "model: b727\ninputs:\n  rudder_rad: {kind: table, points: [[0, 0], [1, 0.02], [2, 0]]}\n"
+    )
+    result = cli("b727", "--config", "tab.yaml", "--set", "inputs.rudder_rad.points.1.1=0.05", "--out", "bad")
+    assert result.exit_code == 2, result.output
+    assert result.stderr == (
+        "Error: option --set inputs.rudder_rad.points.1.1: `inputs.rudder_rad.points` holds no keys to "
+        "set (it is a list: set the whole list).\n"
+    )
+    assert not (tmp_path / "bad").exists()
