@@ -118,15 +118,32 @@ def set_option(example: str):
     )
 
 
+class PathArg(click.Path):
+    """``click.Path`` giving a :class:`pathlib.Path`, that refuses an empty value: pathlib reads
+    ``''`` as the current folder, so an unset shell variable (``--out "$DIR"``) would write there."""
+
+    def __init__(self, **kwargs):
+        super().__init__(path_type=Path, **kwargs)
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, str) and not value:
+            self.fail(
+                "is empty; give a path" + (" ('.' for the current folder)." if self.dir_okay else "."),
+                param,
+                ctx,
+            )
+        return super().convert(value, param, ctx)
+
+
 config_option = click.option(
     "--config",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=PathArg(dir_okay=False),
     metavar="FILE",
     help="Case file (YAML); the command's flags override its values.",
 )
 out_option = click.option(
     "--out",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=PathArg(file_okay=False),
     metavar="DIR",
     help="Output folder [default: out/<case name>].",
 )

@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import click
 
-from flightsim.cli._options import merged, set_option
+from flightsim.cli._options import PathArg, merged, set_option
 from flightsim.cli._run import EXIT_BAD_INPUT, reports_errors
 
 
 @click.command("check")
-@click.argument("cases", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.argument("cases", nargs=-1, required=True, type=PathArg())
 @click.option("-q", "--quiet", is_flag=True, help="Print only the files that are not valid.")
 @set_option("dispersion.n=1000000")
 @reports_errors

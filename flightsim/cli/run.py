@@ -12,15 +12,15 @@ from pathlib import Path
 
 import click
 
-from flightsim.cli._options import cluster_options, figure_options, merged, plots_option, set_option
+from flightsim.cli._options import PathArg, cluster_options, figure_options, merged, plots_option, set_option
 from flightsim.cli._run import EXIT_BAD_INPUT, cluster, fail, reports_errors, say
 
 
 @click.command("run")
-@click.argument("cases", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.argument("cases", nargs=-1, required=True, type=PathArg())
 @click.option(
     "--out",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=PathArg(file_okay=False),
     default=Path("out"),
     show_default=True,
     metavar="DIR",
@@ -42,7 +42,7 @@ from flightsim.cli._run import EXIT_BAD_INPUT, cluster, fail, reports_errors, sa
 @click.option("--fail-fast", "-x", is_flag=True, help="Stop at the first case that does not pass.")
 @click.option(
     "--junit",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=PathArg(dir_okay=False),
     metavar="FILE",
     help="Also write JUnit XML (one testcase a case) to FILE, making its folders.",
 )

@@ -467,3 +467,27 @@ def test_run_refuses_a_github_step_summary_in_the_batchs_way(cli, tmp_path, monk
     assert why in result.stderr and result.stderr.count("\n") == 1
     assert (tmp_path / "gh" / "good.yaml").read_text() == before
     assert not (tmp_path / "out").exists() and not (tmp_path / "report.xml").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (
+            ["glider", "--out", ""],
+            "Invalid value for '--out': is empty; give a path ('.' for the current folder).",
+        ),
+        (["glider", "--config", ""], "Invalid value for '--config': is empty; give a path."),
+        (["run", ""], "Invalid value for 'CASES...': is empty; give a path ('.' for the current folder)."),
+        (["check", ""], "Invalid value for 'CASES...': is empty"),
+        (["run", "g.yaml", "--junit", ""], "Invalid value for '--junit': is empty; give a path."),
+        (["run", "g.yaml", "--out", ""], "Invalid value for '--out': is empty"),
+    ],
+)
+def test_an_empty_path_is_refused_not_read_as_the_current_folder(cli, tmp_path, args, words):
+    """pathlib reads '' as '.': `--out "$DIR"` with DIR unset wrote the run into the current
+    folder, and `flightsim run ""` ran its case files."""
+    (tmp_path / "g.yaml").write_text("model: glider\n")
+    result = cli(*args)
+    assert result.exit_code == 2, result.output
+    assert words in result.stderr
+    assert files_under(tmp_path) == ["g.yaml"]
