@@ -11,8 +11,11 @@ from dataclasses import dataclass
 import numpy as np
 
 STABILITY_MARGIN = 1e-9
-"""Poles with a real part above ``-margin(poles)`` (this times ``max(1, |largest pole|)``: :func:`margin`)
-count as unstable."""
+"""1/s: a pole with a real part above ``-margin(poles)`` (:func:`margin`, at least this) counts as
+unstable, or as on the imaginary axis."""
+ROUNDING = 100.0
+"""Multiples of the machine epsilon times the largest pole's size by which rounding may move a pole
+(:func:`margin`)."""
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,18 @@ class StateSpace:
 
 
 def margin(poles: np.ndarray) -> float:
-    """How close to the imaginary axis a pole of ``poles`` may come and count as on it:
-    :data:`STABILITY_MARGIN` times ``max(1, |largest pole|)``."""
-    return STABILITY_MARGIN * (max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0)
+    """How close to the imaginary axis a pole of ``poles`` may come and count as on it, in 1/s:
+    ``max(STABILITY_MARGIN, ROUNDING * eps * |largest pole|)``.
+
+    The eigenvalues are computed backward stably: they are exact for a matrix within a small
+    multiple of ``eps`` times its norm, at least the largest pole's size, so a pole on the axis
+    (``Ki = 1e-290`` puts the integrator's there) comes out that far off it, and a pole within
+    that much of the axis cannot be told from one on it. The bound is absolute, not relative
+    to each pole: it grows with the fastest pole (a derivative filter at ``n = 1e9`` gives
+    2.2e-5 1/s), and a slow pole well left of it (-0.155 1/s) stays stable. The floor,
+    ``STABILITY_MARGIN``, counts a pole with a time constant over 1e9 s (30 years) as on the
+    axis whatever the rounding. (Past about ``n = 1e11`` the source's loop is ill-conditioned
+    beyond this: its slow poles are lost to rounding, not merely moved.)
+    """
+    largest = float(np.max(np.abs(poles))) if poles.size else 0.0
+    return max(STABILITY_MARGIN, ROUNDING * np.finfo(float).eps * largest)

@@ -250,6 +250,16 @@ def test_negative_gains_may_be_evaluated_when_not_tuning(cli, tmp_path):
     assert initial["gains"]["kp"] == -0.1 and math.isfinite(initial["relative_gap"])
 
 
+def test_a_fast_derivative_filter_leaves_the_loop_stable(cli, tmp_path):
+    """N = 1e9 puts a pole at -1e9 1/s; the slow poles (-0.155 1/s ...) are no nearer the axis."""
+    result = cli("tune-pid", "--set", "controller.n=1e9", "--no-tune", "--no-plots")
+    assert result.exit_code == 1, result.output  # the source's gains overshoot by 16 %
+    assert table_row(result.stdout, "closed-loop stable") == ["required", "yes", "PASS"]
+    assert "stable" not in result.stdout.split("Evaluated without tuning")[1]
+    initial = strict_json(tmp_path / "out" / "autopilot" / "summary.json")["results"]["initial"]
+    assert initial["stable"] is True and initial["overshoot_pct"] == pytest.approx(16.194, abs=1e-3)
+
+
 def test_a_pole_on_the_imaginary_axis_to_rounding_is_not_called_unstable(cli, tmp_path):
     """Ki = 1e-290 puts the integrator's pole at Re s = 0 to rounding: not stable (no final value
     to measure against), but not a growing response either, and the words say which."""

@@ -23,7 +23,7 @@ from flightsim.cases import default_case
 from flightsim.models.autopilot import pid
 from flightsim.models.autopilot.case import Tuning
 from flightsim.models.autopilot.equations import Gains, Plant, Polynomial
-from flightsim.models.linear import STABILITY_MARGIN
+from flightsim.models.linear import ROUNDING, STABILITY_MARGIN, margin
 from flightsim.output import json_text
 from tests.models.autopilot.loops import GAINS, IDS, K_DC, PLANT, SPEC, START, reference_loop
 from tests.references import ref
@@ -112,6 +112,27 @@ def test_unstable_gains_are_reported_unstable_not_garbage():
     assert plain["gain_margin_db"] < 0 and plain["phase_margin_deg"] < 0
 
 
+# The overshoot's tolerance, in points: the response of a loop with a pole at -1e10 1/s, from the
+# matrix exponential of a matrix of norm 1.6e11, keeps fewer digits.
+@pytest.mark.parametrize(("n", "tolerance"), [(1e9, 1e-4), (1e10, 1e-3)])
+def test_a_fast_derivative_filter_does_not_make_a_stable_loop_unstable(n, tolerance):
+    """The filter's pole at -n is no reason to count the slow poles (-0.155 1/s, ...) as on the
+    imaginary axis: the loop is stable, its poles python-control's, and as n grows it tends to
+    the ideal PID's loop, Kp + Ki/s + Kd s (python-control's step_info, on a 2e-4 s grid)."""
+    g = Gains(50.0, 10.0, 5.0, n)
+    e = pid.evaluate(PLANT, g, SPEC)
+    assert e.stable and max(p.real for p in e.poles) == pytest.approx(-0.1546, abs=1e-4)
+    _, loop = reference_loop(g)
+    # Each pole within the rounding the verdict allows of python-control's (the roots of T's denominator).
+    expected = np.sort_complex(ct.poles(loop))
+    np.testing.assert_allclose(np.sort_complex(e.poles), expected, rtol=1e-9, atol=margin(e.poles))
+    s = ct.tf("s")
+    ideal = ct.feedback((g.kp + g.ki / s + g.kd * s) * ct.tf([3.0], np.polymul([1, 10], [1, 2, 5])), 1)
+    info = ct.step_info(ideal, T=np.arange(0.0, 30.0, 2e-4))
+    assert e.metrics.overshoot_pct == pytest.approx(info["Overshoot"], abs=tolerance)
+    assert e.metrics.rise_time_s == pytest.approx(info["RiseTime"], abs=4e-4)
+
+
 def test_type_one_plant_under_p_control_is_the_textbook_second_order_loop():
     """G = 2 / (s (s + 3)), C = 4.5: T = 9 / (s^2 + 3 s + 9), wn = 3 rad/s, zeta = 0.5."""
     plant = Plant(numerator=Polynomial.of(2.0), denominator=Polynomial(((1.0, 0.0), (1.0, 3.0)), True))
@@ -150,9 +171,9 @@ def test_any_gains_give_a_stable_verdict_or_unstable_with_nulls(kp, ki, kd, n):
     e = pid.evaluate(PLANT, Gains(kp, ki, kd, n), SPEC)
     plain = e.to_plain()
     json_text(plain)  # always valid JSON: no NaN, no infinity
-    # Stable: every pole left of -1e-9 max(1, |p|max); a pole nearer the axis is marginal.
-    margin = STABILITY_MARGIN * max(1.0, float(np.max(np.abs(e.poles))))
-    assert plain["stable"] == all(p.real < -margin for p in e.poles)
+    # Stable: every pole left of -max(1e-9, 100 eps |p|max); a pole nearer the axis is marginal.
+    bound = max(STABILITY_MARGIN, ROUNDING * np.finfo(float).eps * float(np.max(np.abs(e.poles))))
+    assert plain["stable"] == all(p.real < -bound for p in e.poles)
     if not e.stable:
         assert plain["overshoot_pct"] is None and plain["relative_gap"] is None
         assert plain["meets_spec"] is False
