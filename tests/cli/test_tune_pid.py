@@ -126,6 +126,30 @@ def test_unstable_gains_report_unstable_with_null_metrics(cli, tmp_path):
     assert "step_response.png" in files_under(tmp_path / "out" / "autopilot")
 
 
+def test_gains_whose_response_overflows_are_reported_unstable_not_a_numerical_failure(cli, tmp_path):
+    """On altitude per elevator the source's gains put a pole at +96 1/s: the response passes
+    1e308 within the 10 s it is written for. The loop is unstable, said so; no number is read
+    off the response, and its samples beyond the floats are empty cells."""
+    plant = ("--set", "plant.model=b727", "--set", "plant.input=elevator_rad", "--set", "plant.output=h_ft")
+    result = cli("tune-pid", *plant, "--no-tune", "--no-plots")
+    assert result.exit_code == 1, result.output
+    assert "the closed loop is unstable (a pole at Re s = +96" in result.stdout
+    out = tmp_path / "out" / "autopilot"
+    assert files_under(out) == ["step_response.csv", "summary.json"]
+    initial = strict_json(out / "summary.json")["results"]["initial"]
+    assert initial["stable"] is False and initial["overshoot_pct"] is None and initial["relative_gap"] is None
+    data = np.genfromtxt(out / "step_response.csv", delimiter=",", names=True)
+    grows = data["theta_initial"][np.isfinite(data["theta_initial"])]
+    assert grows.size > 10 and np.all(np.isnan(data["theta_initial"][grows.size :]))
+    assert np.all(np.isfinite(data["theta_model"]))
+    # Tuned from there: no start finds the small gains (Kp ~ 0.002) that stabilise it, and it says so.
+    result = cli("tune-pid", *plant, "--no-plots")
+    assert result.exit_code == 1, result.output
+    assert "FAIL  no start of the tuner reached a stable loop (the least unstable is " in result.stdout
+    assert "cannot be met" not in result.stdout
+    assert strict_json(out / "summary.json")["results"]["tuned"]["stable"] is False
+
+
 def test_without_integral_action_the_error_is_nonzero_and_the_gap_infinite(cli, tmp_path):
     result = cli("tune-pid", "--gains", "10,0,0", "--no-tune", "--no-plots")
     assert result.exit_code == 1

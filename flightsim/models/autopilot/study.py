@@ -133,17 +133,22 @@ class Tune:
             )
         plant = self.case.plant
 
-        def sample(system):
+        def sample(system, stable=True):
             with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported just below
                 y = lti.StepResponse(system, lti.uniform(horizon, step)).y
             if not np.all(np.isfinite(y)):
+                if not stable:  # it grows without bound, as its poles say: beyond the floats, empty
+                    return np.where(np.isfinite(y), y, np.nan)
                 at = float(np.argmin(np.isfinite(y)) * step)
-                raise IntegrationError(f"the step response overflows at t = {at:.6g} s (an unstable loop)")
+                raise IntegrationError(f"the step response of a stable loop overflows at t = {at:.6g} s")
             return y
 
-        theta_initial = sample(closed_loop(plant, self.initial.gains))
+        def response(e):
+            return sample(closed_loop(plant, e.gains), e.stable)
+
+        theta_initial = response(self.initial)
         t = np.arange(theta_initial.size) * step
-        theta_tuned = [None] * t.size if self.tuned is None else sample(closed_loop(plant, self.tuned.gains))
+        theta_tuned = [None] * t.size if self.tuned is None else response(self.tuned)
         columns = {
             "t_s": t,
             "theta_ref": np.ones_like(t),

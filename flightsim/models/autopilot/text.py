@@ -25,12 +25,23 @@ def failures(tune) -> list[str]:
     if final.meets_spec:
         return []
     misses = _misses(final)
+    if tune.tuned is not None and not final.stable:
+        return [no_stable_start(tune)]
     if tune.tuned is not None:
         return [
             f"the specification cannot be met within the gain bounds: the best compromise "
             f"{gains(final.gains)} misses {misses}"
         ]
     return [f"the gains {gains(final.gains)} do not meet the specification: {misses}"]
+
+
+def no_stable_start(tune) -> str:
+    """The tuner's answer when none of its starts reached a stable loop: not proof that none is."""
+    return (
+        f"no start of the tuner reached a stable loop (the least unstable is {gains(tune.final.gains)}, "
+        f"{instability(tune.final)}); gains within the bounds it did not try may stabilise it: "
+        "start it from stabilising gains (--gains) or narrow `tuning.bounds`"
+    )
 
 
 def instability(e: pid.Evaluation) -> str:
@@ -77,6 +88,8 @@ def conclusion(tune) -> str:
         f"Tuned from {starts} ({t.starts_at_best} reached the best result; "
         f"{t.evaluations:,} closed-loop evaluations in {t.wall_time_s:.1f} s)"
     )
+    if not final.stable:
+        return f"{search}: {no_stable_start(tune)}."
     if not final.meets_spec:
         misses = _misses(final)
         return (
