@@ -50,6 +50,10 @@ class Schedule(Record):
     def is_zero(self) -> bool:
         return False
 
+    def largest(self) -> tuple[tuple[str, ...], float]:
+        """The value of largest magnitude the schedule takes, and the key (within it) that sets it."""
+        return ("amplitude",), self.amplitude
+
     def describe(self, unit: str = "") -> str:
         """A few words for the printed answer, e.g. ``doublet +-0.01 rad from 1 s over 2 s``."""
         raise NotImplementedError
@@ -85,6 +89,9 @@ class Constant(Schedule):
     @property
     def is_zero(self) -> bool:
         return self.value == 0.0
+
+    def largest(self) -> tuple[tuple[str, ...], float]:
+        return (), self.value
 
     def to_plain(self) -> object:
         return self.value
@@ -197,6 +204,10 @@ class Table(Schedule):
 
     def switching_times(self) -> tuple[float, ...]:
         return tuple(point[0] for point in self.points)
+
+    def largest(self) -> tuple[tuple[str, ...], float]:
+        k = int(np.argmax(np.abs(self._values)))
+        return ("points", str(k)), float(self._values[k])
 
     def describe(self, unit: str = "") -> str:
         low, high = min(self._values), max(self._values)

@@ -205,7 +205,29 @@ BAD_CASES = [
     ("initial: {beta: 0.1}\n", "`initial.beta` is not a known key; did you mean `initial.beta_rad`?"),
     ("parameters: {u_alpha: .inf}\n", "`parameters.u_alpha` must be a finite number"),
     ("expect: {modes.dutch_rol.zeta: 0.5}\n", "`expect.modes.dutch_rol.zeta` names no result"),
+    # A pitch command is a theta the loop flies to: held to the initial theta's 85 deg.
+    (
+        "autopilot: {pitch: {enabled: true, command: 100}}\n",
+        "`autopilot.pitch.command` must be within +-1.48353 rad (85 deg), got 100 (5729.58 deg)",
+    ),
+    (
+        "autopilot: {pitch: {enabled: true, command: {kind: step, amplitude: -1.6, start: 1}}}\n",
+        "`autopilot.pitch.command.amplitude` must be within +-1.48353 rad (85 deg), got -1.6",
+    ),
+    (
+        "autopilot: {pitch: {enabled: true, command: {kind: table, points: [[0, 0], [5, 0.1], [9, 2]]}}}\n",
+        "`autopilot.pitch.command.points.2` must be within +-1.48353 rad (85 deg), got 2",
+    ),
 ]
+
+
+def test_check_refuses_a_pitch_command_the_run_cannot_fly(cli, tmp_path):
+    """Before, `check` passed it and the run stopped with exit 3 at a pitch angle of 89 deg."""
+    case = tmp_path / "thc2.yaml"
+    case.write_text("model: b727\nautopilot:\n  pitch: {enabled: true, command: 100}\n")
+    result = cli("check", case)
+    assert result.exit_code == 2, result.output
+    assert "thc2.yaml: `autopilot.pitch.command` must be within +-1.48353 rad (85 deg)" in result.stderr
 
 
 @pytest.mark.parametrize(("text", "message"), BAD_CASES)

@@ -59,6 +59,16 @@ class PitchHold(Record):
     gains: block.Pid = param(factory=lambda: PITCH_GAINS, doc="PID gains (the tuned ones by default)")
     elevator: block.Actuator = param(factory=block.Actuator, doc="the elevator's servo and its limits")
 
+    def check(self) -> None:
+        key, value = self.command.largest()
+        if abs(value) > model.ANGLE_LIMIT_RAD:
+            raise Invalid(
+                ("command", *key),
+                f"must be within +-{model.ANGLE_LIMIT_RAD:.5f} rad (85 deg), got {value:g} "
+                f"({math.degrees(value):.2f} deg): the pitch hold would fly theta to it, and the Euler "
+                "angles are singular at +-90 deg",
+            )
+
 
 @dataclass(frozen=True)
 class BankHold(Record):
