@@ -319,3 +319,22 @@ def test_a_set_that_steps_into_a_list_names_its_option_and_says_to_set_the_list(
         "set (it is a list: set the whole list).\n"
     )
     assert not (tmp_path / "bad").exists()
+
+
+@pytest.mark.parametrize("command", [3.2, -3.5, 6.3])
+def test_a_heading_command_beyond_pi_turns_the_short_way_in_both_loops(cli, tmp_path, command):
+    """3.2 rad from psi = 0 is 3.2 - 2 pi: the hold turns left by 3.08 rad, in the nonlinear flight
+    and in the linear loop alike, and is measured against that command, not 2 pi away from it."""
+    result = cli(
+        "b727", "--autopilot", "heading", "--set", f"autopilot.heading.command={command}", "--no-plots"
+    )
+    assert result.exit_code == 0, result.output
+    out = tmp_path / "out" / "b727_heading_hold"
+    heading = json.loads((out / "summary.json").read_text())["results"]["autopilot"]["heading"]
+    short = command - 2 * np.pi * round(command / (2 * np.pi))
+    data = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
+    assert data["psi_command_rad"][-1] == pytest.approx(short, abs=1e-12)
+    for psi, run in ((data["psi_rad"], "nonlinear"), (data["linear_psi_rad"], "linear")):
+        assert psi[-1] == pytest.approx(short, abs=1e-3)
+        assert abs(heading[run]["final_error"]) < 1e-3 and heading[run]["settling_time_s"] is not None
+        assert np.max(np.abs(psi)) < np.pi  # the long way would pass +-pi

@@ -7,7 +7,7 @@ limits, anti-windup by conditional integration):
 * **pitch-attitude hold**: theta command -> elevator, ``de = sign C(s) (theta_c - theta)``;
 * **bank-angle hold** (a wing leveler at ``phi_c = 0``): phi command -> aileron;
 * **heading hold**: psi command -> bank command, an outer loop around the bank hold, the bank
-  command limited to ``bank_limit_rad``; the heading error is wrapped to +-180 deg;
+  command limited to ``bank_limit_rad``; it turns the short way (:func:`short_way`);
 * **yaw damper**: yaw rate through a washout -> rudder, ``dr = gain s tau/(s tau + 1) r``, so
   that it damps the Dutch roll and leaves a steady turn's yaw rate alone.
 
@@ -179,7 +179,7 @@ class Linear:
 class ClosedLoop:
     """What :func:`closed_loop_rhs` is given: the aircraft, the autopilot, and each loop's sign.
 
-    ``linear`` set: the linear closed loop (the linear aircraft, no limits, no heading wrap).
+    ``linear`` set: the linear closed loop (the linear aircraft, no limits).
     """
 
     params: model.B727Params
@@ -219,6 +219,13 @@ def _pid(g, e, measured, sign, y, slots, actuator, limit=np.inf):
     return u, moved, rates
 
 
+def short_way(psi_c, psi):
+    """The heading command as the hold flies it: ``psi_c`` moved by whole turns to within pi of
+    ``psi``, so that it turns the short way (a command of 3.2 rad from psi = 0 is 3.2 - 2 pi).
+    The nonlinear and the linear loop fly it alike, and their command columns hold it."""
+    return psi_c - 2.0 * np.pi * np.round((psi_c - psi) / (2.0 * np.pi))
+
+
 def signals(t, y, closed: ClosedLoop, inputs) -> dict:
     """Commands, demands, deflections and the controller's state derivatives at ``(t, y)``.
 
@@ -247,9 +254,8 @@ def signals(t, y, closed: ClosedLoop, inputs) -> dict:
         command = ap.bank.command(t)
         if ap.heading.enabled:
             hh = ap.heading
-            psi_c = hh.command(t)
+            psi_c = short_way(hh.command(t), y[model.PSI])
             e = psi_c - y[model.PSI]
-            e = e if linear else np.arctan2(np.sin(e), np.cos(e))
             limit = np.inf if linear else hh.bank_limit_rad
             wanted, command, rates["heading"] = _pid(
                 hh.gains, e, y[model.PSI], 1.0, y, slots["heading"], None, limit

@@ -83,6 +83,8 @@ def poles(closed: ap.ClosedLoop) -> dict[str, np.ndarray]:
     """Poles of the linear closed loop, longitudinal and lateral (decoupled at trim)."""
     n = len(model.STATES) + len(ap.controller_states(closed.autopilot))
     y0 = np.concatenate([closed.linear.y_ref, np.zeros(n - len(model.STATES))])
+    if closed.autopilot.heading.enabled:  # no heading error: the short way is the same for the step
+        y0[model.PSI] = closed.autopilot.heading.command(0.0)
     inputs = Commanded(model.NO_INPUTS, closed.autopilot)
     jac = ap.closed_loop_rhs(0.0, y0[:, None] + np.eye(n), closed, inputs) - ap.closed_loop_rhs(
         0.0, y0[:, None], closed, inputs
