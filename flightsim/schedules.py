@@ -51,7 +51,8 @@ class Schedule(Record):
         return False
 
     def largest(self) -> tuple[tuple[str, ...], float]:
-        """The value of largest magnitude the schedule takes, and the key (within it) that sets it."""
+        """The value of largest magnitude the schedule takes, and the key (within it) that sets it:
+        its ``amplitude``, for every kind that has one (a step, a pulse, a doublet)."""
         return ("amplitude",), self.amplitude
 
     def describe(self, unit: str = "") -> str:
