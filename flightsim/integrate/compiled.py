@@ -38,7 +38,7 @@ import types
 
 import numpy as np
 
-from flightsim.integrate import _kernel
+from flightsim.integrate import _kernel, _lanes
 from flightsim.integrate.results import LARGE, MAX_EVALUATIONS, MAX_WALL_TIME_S, too_long
 from flightsim.integrate.rk45 import Outcomes
 
@@ -46,6 +46,8 @@ INSTALL = 'pip install "flightsim[fast]"'
 """What installs the compiled kernel's one dependency, numba."""
 BLOCK = 256
 """Cases per compiled call: between two calls progress is told and the wall clock is checked."""
+LANES_FROM = _lanes.LANES
+"""Cases from which a compiled call flies them in lanes (:mod:`flightsim.integrate._lanes`)."""
 
 WHY = {
     _kernel.START: "the derivative is not finite at the initial state",
@@ -123,7 +125,7 @@ def _cached_in(folder: str, numba):
 
 
 def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
-    space = dict(vars(_kernel))
+    space = {**vars(_lanes), **vars(_kernel)}
     space["fma"] = _fma(numba)
     # Calls between compiled functions cost (reference counts): the small ones are inlined, and
     # the step loop is compiled without numba's reference counting (_nrt=False, numba's option
@@ -132,17 +134,19 @@ def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
     inline = numba.njit(cache=True, inline="always", error_model="numpy")
     space["rhs"] = inline(model.rhs)
     space["events"] = inline(getattr(model, "events", _kernel.no_events))
-    for name in _kernel.COMPILED:
-        plain = getattr(_kernel, name)
-        function = types.FunctionType(plain.__code__, space, name, plain.__defaults__)
-        function.__qualname__ = f"{name}__{tag}"
-        if name in _kernel.INLINED:
-            space[name] = inline(function)
-        else:
-            uncounted = _without_counts() if name in _kernel.UNCOUNTED else {}
-            space[name] = numba.njit(cache=True, error_model="numpy", **uncounted)(function)
+    for source in (_kernel, _lanes):
+        for name in source.COMPILED:
+            plain = getattr(source, name)
+            function = types.FunctionType(plain.__code__, space, name, plain.__defaults__)
+            function.__qualname__ = f"{name}__{tag}"
+            if name in source.INLINED:
+                space[name] = inline(function)
+            else:
+                uncounted = _without_counts() if name in source.UNCOUNTED else {}
+                space[name] = numba.njit(cache=True, error_model="numpy", **uncounted)(function)
     return types.SimpleNamespace(
         cases=space["run_cases"],
+        lanes=space["run_lanes"],
         fly=space["fly"],
         events=tuple(getattr(model, "EVENTS", ())),
         names=model.NAMES,
@@ -225,7 +229,8 @@ def load(module: str, events) -> None:
     """
     compiled, direction, terminal = _prepare(module, events)
     none, budget = np.zeros((0, 1)), np.zeros(0, dtype=np.int64)
-    compiled.cases(none, none, 0.0, np.zeros(0), 1.0, 1.0, math.inf, direction, terminal, budget)
+    for run in (compiled.cases, compiled.lanes):
+        run(none, none, 0.0, np.zeros(0), 1.0, 1.0, math.inf, direction, terminal, budget)
 
 
 def run(module: str, y0, params, settings, events, t0: float, stops, ends, progress=None) -> Outcomes:
@@ -282,7 +287,8 @@ def _with_controls(fields: np.ndarray, inputs, t: float) -> np.ndarray:
 def _stretch(compiled, out, events, settings, cases, y, p, start, bound, direction, terminal) -> None:
     """``cases`` from ``start`` to ``bound`` (per case) or a terminal event: their state ``y``
     moved on, their counts, end and hits into ``out``; ``p`` their rows of parameters."""
-    status, code, t_end, final, nfev, n_steps, hits, count = compiled.cases(
+    status, code, t_end, final, nfev, n_steps, hits = batch_cases(
+        compiled,
         y[cases],
         p,
         float(start),
@@ -304,7 +310,17 @@ def _stretch(compiled, out, events, settings, cases, y, p, start, bound, directi
     for i in np.flatnonzero(~done):
         why = WHY[int(code[i])]
         out.messages[cases[i]] = f"the integration failed at t = {t_end[i]:.6g} s: {why}."
-    _gather(out, events, hits[:count], cases)
+    _gather(out, events, hits, cases)
+
+
+def batch_cases(compiled, y0, p, t0, ends, rtol, atol, max_step, direction, terminal, budget):
+    """``compiled.cases`` (:func:`flightsim.integrate._kernel.run_cases`), in lanes
+    (:mod:`flightsim.integrate._lanes`) from ``LANES_FROM`` cases: the same results to the last
+    bit, the hits (rows ``case, event, t, y...``, as many as there are) in the order of their cases."""
+    run = compiled.lanes if y0.shape[0] >= LANES_FROM else compiled.cases
+    *results, hits, count = run(y0, p, t0, ends, rtol, atol, max_step, direction, terminal, budget)
+    hits = hits[:count]
+    return *results, hits[np.argsort(hits[:, 0], kind="stable")]
 
 
 def _out_of_time(out: Outcomes, cases: np.ndarray, limit: float, t: np.ndarray) -> None:
