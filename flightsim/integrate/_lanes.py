@@ -60,10 +60,20 @@ CASE, LIVE, REJECTED, EVALS, NFEV, NSTEPS, BUDGET, CODE, ACCEPTED, CROSSED, DONE
 """Rows of its integers ``Z``: the case (-1: none), flags and counts."""
 N_INTS = 11
 
-COMPILED = ("lane_sum", "lane_stages", "lane_norm", "lane_control", "lane_attempts")
+COMPILED = ("lane_sum", "lane_stages", "lane_norm", "lane_control", "lane_round", "lane_attempts")
 COMPILED += ("lane_start", "lane_fill", "lane_locate", "lane_end", "run_lanes")
-INLINED = ("lane_sum", "lane_stages", "lane_norm", "lane_control", "lane_end")
+INLINED = ("lane_sum", "lane_stages", "lane_norm", "lane_control", "lane_round", "lane_end")
 UNCOUNTED = ("lane_attempts",)
+
+
+def on_stack(a):  # pragma: no cover - replaced by a copy in the compiled caller's stack frame
+    """A copy of ``a`` (lanes last), written back by :func:`copy_back`."""
+    return a.copy()
+
+
+def copy_back(a, copy):
+    """``a[...] = copy``."""
+    a[...] = copy
 
 
 def lane_sum(K, row, count, i, total):
@@ -167,60 +177,75 @@ def lane_control(S, Z):
 
 def lane_attempts(S, Z, K, V, G, Pl, rtol, atol, max_step, direction):
     """Rounds of attempts in every lane until a lane's case needs the scalar code: a failure
-    (``Z[CODE]``), an event crossed (``Z[CROSSED]``) or its end reached (``Z[DONE]``)."""
+    (``Z[CODE]``), an event crossed (``Z[CROSSED]``) or its end reached (``Z[DONE]``).
+
+    The rounds work on copies of the lanes in this call's stack frame (:func:`on_stack`), which
+    the compiler knows no other array shares, so that it may form a loop over the lanes as one
+    vector of loads, operations and stores.
+    """
+    s_, z_, k_, v_, g_, p_ = on_stack(S), on_stack(Z), on_stack(K), on_stack(V), on_stack(G), on_stack(Pl)
+    while not lane_round(s_, z_, k_, v_, g_, p_, rtol, atol, max_step, direction):
+        pass
+    copy_back(S, s_)
+    copy_back(Z, z_)
+    copy_back(K, k_)
+    copy_back(V, v_)
+    copy_back(G, g_)
+
+
+def lane_round(S, Z, K, V, G, Pl, rtol, atol, max_step, direction):
+    """One attempt in every lane -> whether a lane needs the scalar code."""
     y, f, y_new, y_old = V[0], V[1], V[2], V[3]
     g, g_new = G[0], G[1]
     n, m = y.shape[0], g.shape[0]
-    while True:
-        for c in range(LANES):  # the attempt's step, as _kernel.step sizes it
-            collapsed = Z[LIVE, c] != 0 and S[H_ABS, c] < S[MIN_STEP, c]
-            Z[CODE, c] = COLLAPSED if collapsed else 0
-            t_new = S[T, c] + S[H_ABS, c]
-            t_new = S[T_BOUND, c] if t_new - S[T_BOUND, c] > 0 else t_new
-            S[T_NEW, c] = t_new if Z[LIVE, c] != 0 and not collapsed else S[T, c]
-            S[H, c] = S[T_NEW, c] - S[T, c]
-            S[H_ABS, c] = abs(S[H, c]) if Z[LIVE, c] != 0 and not collapsed else S[H_ABS, c]
-        for i in range(n):
-            for c in range(LANES):
-                K[0, i, c] = f[i, c]
-        if lane_stages(S, K, V, Pl):
-            for c in range(LANES):
-                if Z[LIVE, c] != 0 and Z[CODE, c] == 0:
-                    Z[CODE, c] = sane_step(K[:, :, c], sane(y_new[:, c]))
-        lane_norm(S, K, V, rtol, atol)
+    for c in range(LANES):  # the attempt's step, as _kernel.step sizes it
+        collapsed = Z[LIVE, c] != 0 and S[H_ABS, c] < S[MIN_STEP, c]
+        Z[CODE, c] = COLLAPSED if collapsed else 0
+        t_new = S[T, c] + S[H_ABS, c]
+        t_new = S[T_BOUND, c] if t_new - S[T_BOUND, c] > 0 else t_new
+        S[T_NEW, c] = t_new if Z[LIVE, c] != 0 and not collapsed else S[T, c]
+        S[H, c] = S[T_NEW, c] - S[T, c]
+        S[H_ABS, c] = abs(S[H, c]) if Z[LIVE, c] != 0 and not collapsed else S[H_ABS, c]
+    for i in range(n):
         for c in range(LANES):
-            counted = Z[LIVE, c] != 0 and Z[CODE, c] != COLLAPSED
-            Z[EVALS, c] = Z[EVALS, c] + N_STAGES if counted else Z[EVALS, c]
-            over = Z[CODE, c] == 0 and Z[EVALS, c] > Z[BUDGET, c] - Z[NFEV, c]
-            Z[CODE, c] = EVALUATIONS if over else Z[CODE, c]
-            infinite = Z[CODE, c] == 0 and not math.isfinite(S[NORM, c])
-            Z[CODE, c] = NON_FINITE if infinite else Z[CODE, c]
-        lane_control(S, Z)
-        for i in range(n):
-            for c in range(LANES):
-                accept = Z[ACCEPTED, c] != 0
-                y_old[i, c] = y[i, c] if accept else y_old[i, c]
-                y[i, c] = y_new[i, c] if accept else y[i, c]
-                f[i, c] = K[N_STAGES, i, c] if accept else f[i, c]
-        if m:
-            for c in range(LANES):
-                events(S[T, c], y[:, c], Pl[:, c], g_new[:, c])
-        attention = False
+            K[0, i, c] = f[i, c]
+    if lane_stages(S, K, V, Pl):
         for c in range(LANES):
-            if Z[ACCEPTED, c] == 0:
-                attention = attention or (Z[LIVE, c] != 0 and Z[CODE, c] != 0)
-                continue
-            t = S[T, c]  # accepted: the next step's start, as _kernel.step begins it
-            Z[NFEV, c] += Z[EVALS, c]
-            Z[NSTEPS, c] += 1
-            Z[EVALS, c], Z[REJECTED, c] = 0, 0
-            S[MIN_STEP, c] = min_step = 10 * abs(np.nextafter(t, np.inf) - t)
-            S[H_ABS, c] = max_step if S[H_ABS, c] > max_step else max(S[H_ABS, c], min_step)
-            Z[CROSSED, c] = any_crosses(g[:, c], g_new[:, c], direction) if m else False
-            Z[DONE, c] = 0 if t < S[T_BOUND, c] else 1
-            attention = attention or Z[CROSSED, c] != 0 or Z[DONE, c] != 0
-        if attention:
-            return
+            if Z[LIVE, c] != 0 and Z[CODE, c] == 0:
+                Z[CODE, c] = sane_step(K[:, :, c], sane(y_new[:, c]))
+    lane_norm(S, K, V, rtol, atol)
+    for c in range(LANES):
+        counted = Z[LIVE, c] != 0 and Z[CODE, c] != COLLAPSED
+        Z[EVALS, c] = Z[EVALS, c] + N_STAGES if counted else Z[EVALS, c]
+        over = Z[CODE, c] == 0 and Z[EVALS, c] > Z[BUDGET, c] - Z[NFEV, c]
+        Z[CODE, c] = EVALUATIONS if over else Z[CODE, c]
+        infinite = Z[CODE, c] == 0 and not math.isfinite(S[NORM, c])
+        Z[CODE, c] = NON_FINITE if infinite else Z[CODE, c]
+    lane_control(S, Z)
+    for i in range(n):
+        for c in range(LANES):
+            accept = Z[ACCEPTED, c] != 0
+            y_old[i, c] = y[i, c] if accept else y_old[i, c]
+            y[i, c] = y_new[i, c] if accept else y[i, c]
+            f[i, c] = K[N_STAGES, i, c] if accept else f[i, c]
+    if m:
+        for c in range(LANES):
+            events(S[T, c], y[:, c], Pl[:, c], g_new[:, c])
+    attention = False
+    for c in range(LANES):
+        if Z[ACCEPTED, c] == 0:
+            attention = attention or (Z[LIVE, c] != 0 and Z[CODE, c] != 0)
+            continue
+        t = S[T, c]  # accepted: the next step's start, as _kernel.step begins it
+        Z[NFEV, c] += Z[EVALS, c]
+        Z[NSTEPS, c] += 1
+        Z[EVALS, c], Z[REJECTED, c] = 0, 0
+        S[MIN_STEP, c] = min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+        S[H_ABS, c] = max_step if S[H_ABS, c] > max_step else max(S[H_ABS, c], min_step)
+        Z[CROSSED, c] = any_crosses(g[:, c], g_new[:, c], direction) if m else False
+        Z[DONE, c] = 0 if t < S[T_BOUND, c] else 1
+        attention = attention or Z[CROSSED, c] != 0 or Z[DONE, c] != 0
+    return attention
 
 
 def lane_fill(c, following, settings, S, Z, V, G, Pl, scratch, out):

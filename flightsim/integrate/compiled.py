@@ -127,6 +127,7 @@ def _cached_in(folder: str, numba):
 def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
     space = {**vars(_lanes), **vars(_kernel)}
     space["fma"] = _fma(numba)
+    space["on_stack"], space["copy_back"] = _stack_copies(numba)
     # Calls between compiled functions cost (reference counts): the small ones are inlined, and
     # the step loop is compiled without numba's reference counting (_nrt=False, numba's option
     # for code that allocates nothing: an array it holds is counted by its caller).
@@ -146,7 +147,7 @@ def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
                 space[name] = numba.njit(cache=True, error_model="numpy", **uncounted)(function)
     return types.SimpleNamespace(
         cases=space["run_cases"],
-        lanes=space["run_lanes"],
+        lanes=_vectorised(numba, space["run_lanes"]),
         fly=space["fly"],
         events=tuple(getattr(model, "EVENTS", ())),
         names=model.NAMES,
@@ -165,6 +166,71 @@ def _without_counts() -> dict:
     except ImportError:
         return {}
     return {"_nrt": False} if hasattr(CPUTargetOptions, "_nrt") else {}
+
+
+def _vectorised(numba, function):
+    """``function`` compiled, at its first call, with LLVM's SLP vectoriser, which numba leaves
+    off by default (``NUMBA_SLP_VECTORIZE``): it forms the lanes' loops, unrolled, into vector
+    instructions (:mod:`flightsim.integrate._lanes`). It changes no result: the vectors' operations
+    are those of the scalar code, in the same order."""
+    config = numba.core.config
+
+    def run(*args):
+        if not hasattr(config, "SLP_VECTORIZE") or config.SLP_VECTORIZE:
+            return function(*args)
+        config.SLP_VECTORIZE = 1
+        try:
+            return function(*args)
+        finally:
+            config.SLP_VECTORIZE = 0
+
+    return run
+
+
+def _stack_copies(numba):
+    """``on_stack(a)`` and ``copy_back(a, copy)`` of :mod:`flightsim.integrate._lanes` for compiled
+    code: a copy of the C-ordered array ``a`` in the caller's stack frame, its last axis (the
+    lanes) ``LANES`` long as the compiler sees it."""
+    import numba.extending
+    from numba.core import cgutils
+    from numba.np.arrayobj import make_array, populate_array
+
+    @numba.extending.intrinsic
+    def stack_array(typingctx, like):
+        copy_type = numba.types.Array(like.dtype, like.ndim, "C")
+
+        def codegen(context, builder, signature, args):
+            intp = context.get_value_type(numba.types.intp)
+            shape = cgutils.unpack_tuple(builder, make_array(like)(context, builder, value=args[0]).shape)
+            shape[-1] = intp(_lanes.LANES)
+            item = context.get_data_type(like.dtype)
+            strides, size = [], intp(context.get_abi_sizeof(item))
+            for extent in reversed(shape):
+                strides.insert(0, size)
+                size = builder.mul(size, extent)
+            items = builder.udiv(size, intp(context.get_abi_sizeof(item)))
+            copy = make_array(copy_type)(context, builder)
+            data = builder.alloca(item, size=items)
+            populate_array(copy, data=data, shape=shape, strides=strides, itemsize=strides[-1], meminfo=None)
+            return copy._getvalue()
+
+        return copy_type(like), codegen
+
+    inline = numba.njit(inline="always")
+
+    @inline
+    def on_stack(a):
+        copy = stack_array(a)
+        copy_back(copy, a)
+        return copy
+
+    @inline
+    def copy_back(a, copy):
+        into, source = a.reshape(a.size), copy.reshape(copy.size)
+        for k in range(into.size):
+            into[k] = source[k]
+
+    return on_stack, copy_back
 
 
 def _fma(numba):
