@@ -53,16 +53,16 @@ from flightsim.integrate.results import LARGE
 
 LANES = 8
 """Cases in lockstep: eight doubles fill an AVX-512 register (two AVX2 ones)."""
-T, T_OLD, T_NEW, H, H_ABS, MIN_STEP, T_BOUND, NORM, POWER, SUM, ACC = range(11)
+T, T_OLD, T_NEW, H, H_ABS, MIN_STEP, T_BOUND, NORM, POWER, SUM, ACC, TIME = range(12)
 """Rows of a lane set's floats ``S``: each lane's times, step, error norm and work space."""
-N_FLOATS = 11
+N_FLOATS = 12
 CASE, LIVE, REJECTED, EVALS, NFEV, NSTEPS, BUDGET, CODE, ACCEPTED, CROSSED, DONE = range(11)
 """Rows of its integers ``Z``: the case (-1: none), flags and counts."""
 N_INTS = 11
 
-COMPILED = ("lane_sum", "lane_stages", "lane_norm", "lane_control", "lane_round", "lane_attempts")
+COMPILED = ("lane_rhs", "lane_sum", "lane_stages", "lane_norm", "lane_control", "lane_round", "lane_attempts")
 COMPILED += ("lane_start", "lane_fill", "lane_locate", "lane_end", "run_lanes")
-INLINED = ("lane_sum", "lane_stages", "lane_norm", "lane_control", "lane_round", "lane_end")
+INLINED = ("lane_rhs", "lane_sum", "lane_stages", "lane_norm", "lane_control", "lane_round", "lane_end")
 UNCOUNTED = ("lane_attempts",)
 
 
@@ -106,11 +106,29 @@ def lane_sum(K, row, count, i, total):
             total[c] = total[c] + K[j, i, c] * w0
 
 
+def column(a, c):
+    """``a[:, c]``."""
+    return a[:, c]
+
+
+def lane_rhs(t, Y, Pl, out):
+    """The model's ``rhs`` in each lane, written out lane by lane (a loop over so large a body
+    stays a loop, which the compiler does not turn into vector instructions)."""
+    rhs(t[0], column(Y, 0), column(Pl, 0), column(out, 0))
+    rhs(t[1], column(Y, 1), column(Pl, 1), column(out, 1))
+    rhs(t[2], column(Y, 2), column(Pl, 2), column(out, 2))
+    rhs(t[3], column(Y, 3), column(Pl, 3), column(out, 3))
+    rhs(t[4], column(Y, 4), column(Pl, 4), column(out, 4))
+    rhs(t[5], column(Y, 5), column(Pl, 5), column(out, 5))
+    rhs(t[6], column(Y, 6), column(Pl, 6), column(out, 6))
+    rhs(t[7], column(Y, 7), column(Pl, 7), column(out, 7))
+
+
 def lane_stages(S, K, V, Pl):
     """:func:`_kernel.attempt` in every lane (``K[0]`` the lanes' ``f``); -> whether any lane's
     new state or stages hold an entry that is not finite or beyond LARGE (its code: scalar)."""
     y, y_new, work = V[0], V[2], V[4]
-    h, t, total = S[H], S[T], S[SUM]
+    h, t, total, times = S[H], S[T], S[SUM], S[TIME]
     n = y.shape[0]
     for s in range(1, N_STAGES):
         for i in range(n):
@@ -118,7 +136,8 @@ def lane_stages(S, K, V, Pl):
             for c in range(LANES):
                 work[i, c] = y[i, c] + total[c] * h[c]
         for c in range(LANES):
-            rhs(t[c] + C[s] * h[c], work[:, c], Pl[:, c], K[s, :, c])
+            times[c] = t[c] + C[s] * h[c]
+        lane_rhs(times, work, Pl, K[s])
     bad = S[ACC]
     for c in range(LANES):
         bad[c] = 0.0
@@ -128,7 +147,8 @@ def lane_stages(S, K, V, Pl):
             y_new[i, c] = value = y[i, c] + h[c] * total[c]
             bad[c] = max(bad[c], 0.0 if abs(value) <= LARGE else 1.0)
     for c in range(LANES):
-        rhs(t[c] + h[c], y_new[:, c], Pl[:, c], K[N_STAGES, :, c])
+        times[c] = t[c] + h[c]
+    lane_rhs(times, y_new, Pl, K[N_STAGES])
     for s in range(1, N_STAGES + 1):
         for i in range(n):
             for c in range(LANES):
@@ -230,7 +250,7 @@ def lane_round(S, Z, K, V, G, Pl, rtol, atol, max_step, direction):
             f[i, c] = K[N_STAGES, i, c] if accept else f[i, c]
     if m:
         for c in range(LANES):
-            events(S[T, c], y[:, c], Pl[:, c], g_new[:, c])
+            events(S[T, c], column(y, c), column(Pl, c), column(g_new, c))
     attention = False
     for c in range(LANES):
         if Z[ACCEPTED, c] == 0:
@@ -242,7 +262,7 @@ def lane_round(S, Z, K, V, G, Pl, rtol, atol, max_step, direction):
         Z[EVALS, c], Z[REJECTED, c] = 0, 0
         S[MIN_STEP, c] = min_step = 10 * abs(np.nextafter(t, np.inf) - t)
         S[H_ABS, c] = max_step if S[H_ABS, c] > max_step else max(S[H_ABS, c], min_step)
-        Z[CROSSED, c] = any_crosses(g[:, c], g_new[:, c], direction) if m else False
+        Z[CROSSED, c] = any_crosses(column(g, c), column(g_new, c), direction) if m else False
         Z[DONE, c] = 0 if t < S[T_BOUND, c] else 1
         attention = attention or Z[CROSSED, c] != 0 or Z[DONE, c] != 0
     return attention

@@ -127,7 +127,7 @@ def _cached_in(folder: str, numba):
 def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
     space = {**vars(_lanes), **vars(_kernel)}
     space["fma"] = _fma(numba)
-    space["on_stack"], space["copy_back"] = _stack_copies(numba)
+    space["on_stack"], space["copy_back"], space["column"] = _lane_arrays(numba)
     # Calls between compiled functions cost (reference counts): the small ones are inlined, and
     # the step loop is compiled without numba's reference counting (_nrt=False, numba's option
     # for code that allocates nothing: an array it holds is counted by its caller).
@@ -187,10 +187,12 @@ def _vectorised(numba, function):
     return run
 
 
-def _stack_copies(numba):
-    """``on_stack(a)`` and ``copy_back(a, copy)`` of :mod:`flightsim.integrate._lanes` for compiled
-    code: a copy of the C-ordered array ``a`` in the caller's stack frame, its last axis (the
-    lanes) ``LANES`` long as the compiler sees it."""
+def _lane_arrays(numba):
+    """``on_stack(a)``, ``copy_back(a, copy)`` and ``column(a, c)`` of
+    :mod:`flightsim.integrate._lanes` for compiled code: a copy of the C-ordered array ``a`` in the
+    caller's stack frame, its last axis (the lanes) ``LANES`` long as the compiler sees it; the view
+    ``a[:, c]`` formed without the checks of numba's indexing (whose branches would part the
+    lanes' code into blocks the vectoriser takes one at a time)."""
     import numba.extending
     from numba.core import cgutils
     from numba.np.arrayobj import make_array, populate_array
@@ -216,6 +218,23 @@ def _stack_copies(numba):
 
         return copy_type(like), codegen
 
+    @numba.extending.intrinsic
+    def column(typingctx, a, c):
+        view_type = numba.types.Array(a.dtype, 1, "A")
+
+        def codegen(context, builder, signature, args):
+            array = make_array(a)(context, builder, value=args[0])
+            shape, strides = (cgutils.unpack_tuple(builder, v) for v in (array.shape, array.strides))
+            offset = builder.mul(context.cast(builder, args[1], c, numba.types.intp), strides[1])
+            data = cgutils.pointer_add(builder, array.data, offset)
+            view = make_array(view_type)(context, builder)
+            populate_array(
+                view, data=data, shape=shape[:1], strides=strides[:1], itemsize=array.itemsize, meminfo=None
+            )
+            return view._getvalue()
+
+        return view_type(a, c), codegen
+
     inline = numba.njit(inline="always")
 
     @inline
@@ -230,7 +249,7 @@ def _stack_copies(numba):
         for k in range(into.size):
             into[k] = source[k]
 
-    return on_stack, copy_back
+    return on_stack, copy_back, column
 
 
 def _fma(numba):
