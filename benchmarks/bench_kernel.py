@@ -5,7 +5,8 @@
    compiled kernel (``flightsim.integrate.compiled``, which also locates the land-distance event
    by Brent's method and checks every stage) against the numba Dormand-Prince of
    ``bench_scale.peer_kernel`` (touchdown only, by bisection). Target: kernel / peer <= 1.5x.
-   The numpy batch's figure is printed beside them.
+   The numpy batch's figure is printed beside them, and the kernel's in lanes
+   (``flightsim.integrate._lanes``, what a batch runs through; ``bench_lanes`` times the two A/B).
 2. Against a loop of ``solve_ivp`` calls (``bench_batch.loop_ranges``: a plain-Python
    right-hand side, the usual hand-written baseline; timed on ``--loop-cases`` cases and scaled,
    a loop's cost being linear in its cases): the 10,000-case batch through the study's front
@@ -49,8 +50,10 @@ def settings(kernel: str) -> Simulation:
     return Simulation(t_final=3600.0, output_step=0.1, rtol=1e-8, atol=1e-8, kernel=kernel)
 
 
-def kernel_cpu(cl: np.ndarray) -> tuple[float, np.ndarray]:
-    """CPU time per case of the compiled kernel in this process, and the touchdown ranges."""
+def kernel_cpu(cl: np.ndarray, lanes: bool = False) -> tuple[float, np.ndarray]:
+    """CPU time per case of the compiled kernel in this process, and the touchdown ranges: a case
+    at a time (``run_cases``) or, with ``lanes``, eight in lockstep (``run_lanes``, what
+    ``compiled.run`` flies a batch with)."""
     from flightsim.integrate import compiled, per_case
 
     kernel = compiled.kernel("flightsim.models.glider.kernel")
@@ -58,9 +61,10 @@ def kernel_cpu(cl: np.ndarray) -> tuple[float, np.ndarray]:
     y0 = np.ascontiguousarray(np.repeat(bench_scale.Y0[None], cl.size, axis=0))
     args = (0.0, np.full(cl.size, 3600.0), 1e-8, 1e-8, np.inf, np.array([1.0, -1.0]), np.array([False, True]))
     budget = np.full(cl.size, 5_000_000)  # evaluations a case may take
-    kernel.cases(y0[:2], p[:2], *args[:1], args[1][:2], *args[2:], budget[:2])  # load the cache
+    run = kernel.lanes if lanes else kernel.cases
+    run(y0[:2], p[:2], *args[:1], args[1][:2], *args[2:], budget[:2])  # load the cache
     started = time.process_time()
-    *_, hits, count = kernel.cases(y0, p, *args, budget)
+    *_, hits, count = run(y0, p, *args, budget)
     cpu = (time.process_time() - started) / cl.size
     down = hits[:count][hits[:count, 1] == 1]
     x = np.full(cl.size, np.nan)
@@ -76,6 +80,7 @@ def compared_with_the_peer(verdicts: Verdicts) -> None:
     peer = [fly(c, bench_scale.Y0, 1e-8, 1e-8, 3600.0) for c in cl]
     peer_cpu = (time.process_time() - started) / N
     ours_cpu, x_ours = kernel_cpu(cl)
+    lanes_cpu, x_lanes = kernel_cpu(cl, lanes=True)
     started = time.process_time()
     numpy_batch = bench_scale.batch(cl)
     numpy_cpu = (time.process_time() - started) / N
@@ -84,6 +89,8 @@ def compared_with_the_peer(verdicts: Verdicts) -> None:
         f"{N:,} cases, CPU per case: compiled kernel {ours_cpu * 1e6:.0f} us, "
         f"numba peer {peer_cpu * 1e6:.0f} us, numpy batch {numpy_cpu * 1e6:.0f} us"
     )
+    same = np.array_equal(x_lanes, x_ours, equal_nan=True)
+    print(f"  the kernel in lanes (as a batch runs it): {lanes_cpu * 1e6:.0f} us; same ranges: {same}")
     print(
         f"  touchdown ranges, kernel vs peer: within {gap:.2g} ft; "
         f"steps a case: {numpy_batch.n_steps.mean():.0f}"

@@ -126,29 +126,30 @@ def lane_rhs(t, Y, Pl, out):
 
 def lane_stages(S, K, V, Pl):
     """:func:`_kernel.attempt` in every lane (``K[0]`` the lanes' ``f``); -> whether any lane's
-    new state or stages hold an entry that is not finite or beyond LARGE (its code: scalar)."""
+    new state or stages hold an entry that is not finite or beyond LARGE (its code: scalar).
+    The last stage, the derivative at the new state, is the loop's last round: one place where
+    the model's ``rhs`` is compiled in (eight times, :func:`lane_rhs`), not two."""
     y, y_new, work = V[0], V[2], V[4]
-    h, t, total, times = S[H], S[T], S[SUM], S[TIME]
+    h, t, total, times, bad = S[H], S[T], S[SUM], S[TIME], S[ACC]
     n = y.shape[0]
-    for s in range(1, N_STAGES):
-        for i in range(n):
-            lane_sum(K, s, s, i, total)
-            for c in range(LANES):
-                work[i, c] = y[i, c] + total[c] * h[c]
-        for c in range(LANES):
-            times[c] = t[c] + C[s] * h[c]
-        lane_rhs(times, work, Pl, K[s])
-    bad = S[ACC]
     for c in range(LANES):
         bad[c] = 0.0
-    for i in range(n):
-        lane_sum(K, B_ROW, N_STAGES, i, total)
+    for s in range(1, N_STAGES + 1):
+        last = s == N_STAGES
+        for i in range(n):
+            if last:
+                lane_sum(K, B_ROW, N_STAGES, i, total)
+                for c in range(LANES):
+                    y_new[i, c] = value = y[i, c] + h[c] * total[c]
+                    bad[c] = max(bad[c], 0.0 if abs(value) <= LARGE else 1.0)
+            else:
+                lane_sum(K, s, s, i, total)
+                for c in range(LANES):
+                    work[i, c] = y[i, c] + total[c] * h[c]
+        node = 1.0 if last else C[s]  # t + 1.0 h is t + h to the bit
         for c in range(LANES):
-            y_new[i, c] = value = y[i, c] + h[c] * total[c]
-            bad[c] = max(bad[c], 0.0 if abs(value) <= LARGE else 1.0)
-    for c in range(LANES):
-        times[c] = t[c] + h[c]
-    lane_rhs(times, y_new, Pl, K[N_STAGES])
+            times[c] = t[c] + node * h[c]
+        lane_rhs(times, V[2 if last else 4], Pl, K[s])
     for s in range(1, N_STAGES + 1):
         for i in range(n):
             for c in range(LANES):
