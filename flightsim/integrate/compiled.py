@@ -9,7 +9,9 @@ and ``handle_events``) and each root found by Brent's method (scipy's ``brentq``
 with its ``xtol = rtol = 4 eps``) on the same dense output (``RkDenseOutput``). Its arithmetic
 differs only in the order of a few sums (scipy's go through BLAS), so it takes the same steps to
 rounding: ``tests/integrate/test_compiled.py`` holds it to that. docs/numerics.md says why the
-numpy path stays the default.
+numpy path stays the default. From ``LANES_FROM`` cases a call flies them eight at a time in
+lockstep lanes (:mod:`flightsim.integrate._lanes`, vector instructions across the cases), with
+the one-case results to the last bit.
 
 A model takes part by naming, in its ``Ode.kernel``, a module of scalar functions numba can
 compile: ``rhs(t, y, p, dydt)``, ``events(t, y, p, g)``, ``EVENTS`` (the names of the events in
