@@ -113,6 +113,13 @@ def test_b727_cases_whose_pitch_crosses_the_event_are_the_scalar_kernels(directi
     assert np.any(results["status"] == (1 if terminal else 0))
 
 
+def test_b727_cases_on_a_later_stretch_are_the_scalar_kernels():
+    # A stretch between two switching times starts at its own t0, every case at the same one.
+    y0, p = b727_cases(64, seed=12)
+    ends = np.random.default_rng(12).uniform(3.0, 40.0, y0.shape[0])
+    assert_lanes_are_the_scalar_kernel(B727, y0, p, ends, [-1.0], [True], t0=2.5, max_step=3.0)
+
+
 def test_oscillator_cases_with_many_events_a_run_are_the_scalar_kernels():
     rng = np.random.default_rng(3)
     n = 200
