@@ -129,7 +129,11 @@ def _cached_in(folder: str, numba):
 def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
     space = {**vars(_lanes), **vars(_kernel)}
     space["fma"] = _fma(numba)
-    space["on_stack"], space["copy_back"], space["column"] = _lane_arrays(numba)
+    try:
+        space["on_stack"], space["copy_back"], space["column"] = _lane_arrays(numba)
+        sources = (_kernel, _lanes)
+    except (ImportError, AttributeError):  # a numba without the internals the lanes build on
+        sources = (_kernel,)
     # Calls between compiled functions cost (reference counts): the small ones are inlined, and
     # the step loop is compiled without numba's reference counting (_nrt=False, numba's option
     # for code that allocates nothing: an array it holds is counted by its caller).
@@ -137,7 +141,7 @@ def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
     inline = numba.njit(cache=True, inline="always", error_model="numpy")
     space["rhs"] = inline(model.rhs)
     space["events"] = inline(getattr(model, "events", _kernel.no_events))
-    for source in (_kernel, _lanes):
+    for source in sources:
         for name in source.COMPILED:
             plain = getattr(source, name)
             function = types.FunctionType(plain.__code__, space, name, plain.__defaults__)
@@ -149,7 +153,9 @@ def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
                 space[name] = numba.njit(cache=True, error_model="numpy", **uncounted)(function)
     return types.SimpleNamespace(
         cases=space["run_cases"],
-        lanes=_vectorised(numba, space["run_lanes"]),
+        lanes=_vectorised(numba, space["run_lanes"], space["run_cases"])
+        if _lanes in sources
+        else space["run_cases"],
         fly=space["fly"],
         events=tuple(getattr(model, "EVENTS", ())),
         names=model.NAMES,
@@ -170,21 +176,30 @@ def _without_counts() -> dict:
     return {"_nrt": False} if hasattr(CPUTargetOptions, "_nrt") else {}
 
 
-def _vectorised(numba, function):
+def _vectorised(numba, function, fallback):
     """``function`` compiled, at its first call, with LLVM's SLP vectoriser, which numba leaves
     off by default (``NUMBA_SLP_VECTORIZE``): it forms the lanes' loops, unrolled, into vector
     instructions (:mod:`flightsim.integrate._lanes`). It changes no result: the vectors' operations
-    are those of the scalar code, in the same order."""
+    are those of the scalar code, in the same order. Should this numba fail to compile the lanes
+    (they build on its internals, :func:`_lane_arrays`), ``fallback``, the one-case loop with the
+    same arguments and results, runs instead."""
     config = numba.core.config
+    failed = []
 
     def run(*args):
-        if not hasattr(config, "SLP_VECTORIZE") or config.SLP_VECTORIZE:
-            return function(*args)
-        config.SLP_VECTORIZE = 1
+        if failed:
+            return fallback(*args)
+        vectorise = hasattr(config, "SLP_VECTORIZE") and not config.SLP_VECTORIZE
+        if vectorise:
+            config.SLP_VECTORIZE = 1
         try:
             return function(*args)
+        except numba.core.errors.NumbaError:  # raised by the compiler, before anything ran
+            failed.append(True)
+            return fallback(*args)
         finally:
-            config.SLP_VECTORIZE = 0
+            if vectorise:
+                config.SLP_VECTORIZE = 0
 
     return run
 

@@ -162,3 +162,35 @@ def test_the_batch_front_door_gives_the_same_outcomes_with_and_without_lanes(mon
     for event in ("land_distance", "touchdown"):
         for ours, theirs in zip(lanes.first(event), scalar.first(event), strict=True):
             assert np.array_equal(ours, theirs, equal_nan=True)  # nan: no hit
+
+
+def test_a_numba_that_cannot_build_the_lanes_runs_the_one_case_loop(monkeypatch):
+    """The lanes build on numba's internals (`_lane_arrays`); without them, or should the lanes
+    not compile, the kernel is the one-case loop, with the same results, not an error."""
+    cl = np.linspace(0.3, 1.8, 20)
+    y0, p = glider_cases(cl)
+    args = (y0, p, 0.0, np.full(cl.size, 3600.0), 1e-8, 1e-8, np.inf, np.array([1.0, -1.0]))
+    args += (np.array([False, True]), np.full(cl.size, 1_000_000, dtype=np.int64))
+    expected = compiled.kernel(GLIDER).cases(*args)
+
+    def missing(numba):
+        raise ImportError("no numba.np.arrayobj here")
+
+    monkeypatch.setattr(compiled, "_lane_arrays", missing)
+    compiled.kernel.cache_clear()
+    try:
+        kernel = compiled.kernel(GLIDER)
+        assert kernel.lanes is kernel.cases
+        got = compiled.batch_cases(kernel, *args)
+    finally:
+        compiled.kernel.cache_clear()  # the other tests' kernel, lanes and all
+    for ours, theirs in zip(got[:6], expected[:6], strict=True):
+        assert np.array_equal(ours, theirs, equal_nan=True)
+
+    def broken(*args):
+        raise numba.core.errors.TypingError("a lane the compiler refuses")
+
+    calls = []
+    run = compiled._vectorised(numba, broken, lambda *args: calls.append(args) or "the loop's")
+    assert run(1, 2) == "the loop's" and run(3) == "the loop's" and calls == [(1, 2), (3,)]
+    assert not numba.core.config.SLP_VECTORIZE  # put back
