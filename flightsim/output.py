@@ -132,14 +132,26 @@ def spool_folder() -> Path:
     :data:`STALE_SPOOL_S` (a live run appends a window at least every few minutes; the hour
     spares a run in another PID namespace that shares the folder and the host name).
     """
-    tag = f"{SPOOL_PREFIX}{''.join(c if c.isalnum() else '_' for c in socket.gethostname())}-"
-    root = Path(tempfile.gettempdir())
+    tag, root = _spool_tag(), Path(tempfile.gettempdir())
     if os.name == "posix":  # os.kill(pid, 0) asks whether pid lives only there
         for old in root.glob(f"{tag}*-*"):
             pid = old.name[len(tag) :].split("-", 1)[0]
             if pid.isdigit() and not _alive(int(pid)) and _untouched(old, STALE_SPOOL_S):
                 shutil.rmtree(old, ignore_errors=True)
     return Path(tempfile.mkdtemp(prefix=f"{tag}{os.getpid()}-", dir=root))
+
+
+def remove_spools(pids: Iterable[int]) -> None:
+    """Remove the spool folders (:func:`spool_folder`) of this machine's processes ``pids``, which
+    the caller has killed: a worker process stopped mid-job leaves them (a pool's, on Ctrl-C)."""
+    tag, root = _spool_tag(), Path(tempfile.gettempdir())
+    for pid in pids:
+        for folder in root.glob(f"{tag}{pid}-*"):
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+def _spool_tag() -> str:
+    return f"{SPOOL_PREFIX}{''.join(c if c.isalnum() else '_' for c in socket.gethostname())}-"
 
 
 def _alive(pid: int) -> bool:

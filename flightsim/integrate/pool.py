@@ -232,42 +232,43 @@ def executor(workers: int, method: str | None = None):
 
 def _stop(executor) -> None:
     """Stop a pool at once (Ctrl-C, SIGTERM, a failed chunk): queued chunks are dropped and the
-    workers killed, rather than waited for as ``shutdown`` would."""
-    processes = list((getattr(executor, "_processes", None) or {}).values())  # no public accessor
-    manager = getattr(executor, "_executor_manager_thread", None)  # nor for this; shutdown forgets it
-    executor.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        process.terminate()
-    for process in processes:
-        process.join(timeout=5)
-        if process.is_alive():  # SIGTERM unwinds a worker (:func:`_worker_setup`); this one is stuck
-            process.kill()
+    workers killed, rather than waited for as ``shutdown`` would, and the tables they were
+    spooling to disk removed (a killed worker cannot: :func:`flightsim.output.remove_spools`).
+    A second Ctrl-C meanwhile waits until the workers are gone (it would leave them running)."""
+    from flightsim.output import remove_spools, signals_held
+
+    with signals_held():
+        processes = list((getattr(executor, "_processes", None) or {}).values())  # no public accessor
+        manager = getattr(executor, "_executor_manager_thread", None)  # nor this; shutdown forgets it
+        executor.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        for process in processes:
             process.join(timeout=5)
-    # The pool's manager thread now closes the pool's pipes. Left running, it races the
-    # interpreter's exit: CPython's exit hook for process pools (``_python_exit``) writes to one
-    # of those pipes without the lock their closing takes, and a write to a pipe closed just then
-    # prints a traceback after our one-line message (seen once in 60 interrupted sweeps).
-    if manager is not None:
-        manager.join(timeout=5)
+            if process.is_alive():  # SIGTERM kills a worker (_worker_setup); this one did not die
+                process.kill()
+                process.join(timeout=5)
+        remove_spools(process.pid for process in processes)
+        # The pool's manager thread now closes the pool's pipes. Left running, it races the
+        # interpreter's exit: CPython's exit hook for process pools (``_python_exit``) writes to
+        # one of those pipes without the lock their closing takes, and a write to a pipe closed
+        # just then prints a traceback after our one-line message (seen once in 60 interrupted
+        # sweeps).
+        if manager is not None:
+            manager.join(timeout=5)
 
 
 def _worker_setup() -> None:
-    """In each worker: Ctrl-C is the parent's to handle (it stops the workers); SIGTERM, which it
-    stops them with, exits through the worker's ``finally`` blocks and finalizers, so that a job
-    stopped mid-way removes its temporary files (a table spooled to disk, files staged for an
-    output folder); a watchdog thread ends the worker as soon as its parent is gone, even
-    mid-chunk."""
+    """In each worker: Ctrl-C is the parent's to handle (it stops the workers), SIGTERM kills (at
+    once: a worker that unwound would take the next queued job first), and a watchdog thread
+    ends the worker as soon as its parent is gone, even mid-chunk."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, _exit_now)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     parent = multiprocessing.parent_process()
     if parent is not None:
         threading.Thread(target=_exit_with, args=(parent,), daemon=True).start()
-
-
-def _exit_now(signum, frame) -> None:
-    raise SystemExit(128 + signum)
 
 
 def _exit_with(parent) -> None:

@@ -164,14 +164,22 @@ def _spool_and_wait(folder: str) -> None:
     time.sleep(120)
 
 
-def test_a_worker_stopped_mid_job_removes_its_temporary_files(tmp_path):
-    """Ctrl-C stops the workers with SIGTERM; a worker that died of it at once left the folder
-    its job spooled a table to (`flightsim run --jobs 2`, interrupted). It now unwinds first."""
+def _mark_started(folder: str) -> None:
+    from pathlib import Path
+
+    (Path(folder) / "second").write_text("started")
+
+
+def test_a_worker_stopped_mid_job_leaves_no_temporary_files_and_starts_no_other_job(tmp_path):
+    """Ctrl-C kills the workers; a killed worker cannot remove the folder its job spooled a table
+    to (`flightsim run --jobs 2`, interrupted, left one every time): the pool removes it. The job
+    queued behind it never starts (a worker that unwound on SIGTERM took it, and stopped late)."""
     from pathlib import Path
 
     flag = tmp_path / "spooled"
     with pytest.raises(KeyboardInterrupt), pool.executor(1) as running:
         running.submit(_spool_and_wait, str(tmp_path))
+        running.submit(_mark_started, str(tmp_path))
         for _ in range(600):
             if flag.exists() and flag.read_text():
                 break
@@ -179,3 +187,4 @@ def test_a_worker_stopped_mid_job_removes_its_temporary_files(tmp_path):
         raise KeyboardInterrupt
     spooled = Path(flag.read_text())
     assert spooled.name.startswith("flightsim-table-") and not spooled.exists()
+    assert not (tmp_path / "second").exists()
