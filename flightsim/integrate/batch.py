@@ -263,12 +263,12 @@ def _stops(breakpoints, t0: float, ends: np.ndarray) -> np.ndarray:
     return np.concatenate([stops, ends[:, None]], axis=1)
 
 
-def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress, deadline=None) -> Outcomes:
-    """The batch RK45 on every case; the cases still running at ``deadline`` (``time.perf_counter``;
-    by default ``simulation.max_wall_time_s`` from now) fail."""
+def _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress) -> Outcomes:
+    """The batch RK45 on every case; the cases still running ``simulation.max_wall_time_s`` from
+    now fail."""
     batch = Batch(rhs, params, events, settings, stops, ends)
     limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
-    deadline = time.perf_counter() + limit if deadline is None else deadline
+    deadline = time.perf_counter() + limit
     batch.start(t0, y0)
     marks = _PaceMarks(batch)
     steps = 0
@@ -287,10 +287,11 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
     """:func:`_rk45` on consecutive chunks of equal size, at most :data:`CHUNK_CASES` cases,
     gathered into one Outcomes.
 
-    The wall-clock limit is the whole call's, as the compiled kernel's is: the cases still running
-    when it passes fail, and so do those of the chunks not yet started (a chunk's own limit let a
-    batch of 16 chunks run 16 times over it). BLAS runs on one thread meanwhile
-    (:func:`~flightsim.integrate.threads.one_blas_thread`).
+    Each chunk has the wall-clock limit (so that whether a case overruns it does not depend on
+    how a batch is shared among workers, which hand this function chunks as large as
+    :data:`CHUNK_CASES` or whole windows); once a chunk has overrun it, the chunks after it fail
+    unstarted, rather than each run out a limit of its own first. BLAS runs on one thread
+    meanwhile (:func:`~flightsim.integrate.threads.one_blas_thread`).
     """
     n_states, n = y0.shape
     if n <= CHUNK_CASES:
@@ -298,13 +299,14 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
             return _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
     out = Outcomes(n_states, n, events)
     limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
-    deadline = time.perf_counter() + limit
+    late = too_long(limit) + "."  # how a case that overran its chunk's limit ends its message
+    overrun = False
     size = -(-n // -(-n // CHUNK_CASES))  # n over the fewest chunks of at most CHUNK_CASES, rounded up
     for start in range(0, n, size):
         cases = np.arange(start, min(start + size, n))
-        if time.perf_counter() > deadline:
+        if overrun:
             out.status[cases], out.t_end[cases], out.final[:, cases] = -1, np.nan, np.nan
-            why = f"the integration failed at t = {t0:.6g} s: {too_long(limit)}."
+            why = f"not run: an earlier chunk of its batch {late}"
             out.messages[start : start + cases.size] = [why] * cases.size
             continue
         told = None
@@ -321,11 +323,11 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
                 stops[cases],
                 ends[cases],
                 told,
-                deadline,
             )
         out.status[cases], out.t_end[cases], out.final[:, cases] = part.status, part.t_end, part.final
         out.nfev[cases], out.n_steps[cases] = part.nfev, part.n_steps
         out.messages[start : start + cases.size] = part.messages
+        overrun = any(m is not None and m.endswith(late) for m in part.messages)
         for name, hits in part.hits.items():
             out.hits[name].extend((start + i, t, y) for i, t, y in hits)
     return out

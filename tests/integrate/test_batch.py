@@ -344,42 +344,55 @@ def test_a_large_batch_is_cut_into_chunks_of_equal_size(monkeypatch):
     assert sizes == [15] * 6
 
 
-def test_the_wall_clock_limit_is_the_whole_batchs_not_each_chunks(monkeypatch):
-    """Each chunk had its own limit: a batch of 16 chunks ran for 16 limits before it failed. The
-    clock here passes the limit while the first chunk steps: its running cases fail, and the
-    chunks after it fail unstarted (their right-hand side is never called)."""
+def _clocked_batch(monkeypatch, clock, n=90):
+    """A batch of ``n`` glider cases in chunks of 15, a limit of 1 s, and ``clock(chunks, calls)``
+    as its wall clock (the chunks started so far, the right-hand side's calls); returns the CLs,
+    the smallest CL of each call (which chunks were flown) and the batch."""
     from flightsim.integrate import batch as runner
 
-    evaluations = []
+    evaluations, chunks = [], []
+    real = runner._rk45
+
+    def chunk(*args):
+        chunks.append(args[1].shape[1])
+        return real(*args)
 
     def rhs(t, y, p):
         evaluations.append(float(np.min(p.cl)))
         return model.rhs(t, y, p)
 
-    class Clock:  # past the limit once the right-hand side has run 30 times
+    class Clock:
         @staticmethod
         def perf_counter():
-            return 0.0 if len(evaluations) < 30 else 1e9
+            return clock(len(chunks), len(evaluations))
 
     monkeypatch.setattr(runner, "CHUNK_CASES", 16)
+    monkeypatch.setattr(runner, "_rk45", chunk)
     monkeypatch.setattr(runner, "time", Clock)
-    cl = np.linspace(0.3, 1.8, 90)  # six chunks of 15
+    cl = np.linspace(0.3, 1.8, n)  # six chunks of 15
     settings = dataclasses.replace(SETTINGS, max_wall_time_s=1.0)
-    out = simulate_batch(
-        rhs,
-        np.repeat(Y0.vector()[:, None], 90, axis=1),
-        per_case(P, cl=cl),
-        settings,
-        names=NAMES,
-        events=EVENTS,
-        workers=1,
-    )
-    assert set(evaluations) == {cl[0]}  # the first chunk's cases alone were flown
+    y0 = np.repeat(Y0.vector()[:, None], n, axis=1)
+    out = simulate_batch(rhs, y0, per_case(P, cl=cl), settings, names=NAMES, events=EVENTS, workers=1)
+    return cl, evaluations, chunks, out
+
+
+def test_once_a_chunk_overruns_the_wall_clock_limit_the_chunks_after_it_do_not_start(monkeypatch):
+    """Each chunk ran out a limit of its own: a batch of 16 chunks ran 16 limits before it failed.
+    The clock passes the limit while the first chunk steps: its running cases fail, and the chunks
+    after it fail unstarted (their right-hand side is never called)."""
+    cl, evaluations, chunks, out = _clocked_batch(monkeypatch, lambda _, calls: 0.0 if calls < 30 else 1e9)
+    assert chunks == [15] and min(evaluations) == cl[0] and max(evaluations) < cl[15]
     assert np.all(out.status == -1)
     why = "ran longer than 1 s of wall time (simulation.max_wall_time_s)."
-    assert all(m.endswith(why) for m in out.messages)
-    assert list(out.messages[15:]) == [f"the integration failed at t = 0 s: {why}"] * 75
-    assert not any(m.startswith("the integration failed at t = 0 s") for m in out.messages[:15])
+    assert all(m.endswith(why) for m in out.messages[:15])
+    assert list(out.messages[15:]) == [f"not run: an earlier chunk of its batch {why}"] * 75
+
+
+def test_chunks_each_within_the_wall_clock_limit_pass_however_long_the_batch(monkeypatch):
+    """Whether a case overruns its limit must not depend on how a batch is cut (a worker's share,
+    a window run whole): chunks of 0.9 s each, against a limit of 1 s, pass in a 5.4 s batch."""
+    _, _, chunks, out = _clocked_batch(monkeypatch, lambda started, _: 0.9 * started)
+    assert chunks == [15] * 6 and np.all(out.status >= 0) and not any(out.messages)
 
 
 def test_blas_runs_on_one_thread_while_the_batch_steps(monkeypatch):
