@@ -190,8 +190,12 @@ def case_from_mapping(data: object, source: str | None, overrides: Overrides | N
     for key, (value, option) in overrides.items():
         try:
             _set_path(data, key.split("."), value)
-        except Invalid as err:
-            raise CaseError(err.message, key=err.key, file=source, option=option) from None
+        except Invalid as err:  # a list is the option's mistake; another value, the file's
+            into_list = err.message.endswith(_INTO_LIST)
+            needed = "" if into_list or not option else f" (needed for option {option})"
+            raise CaseError(
+                f"{err.message}{needed}", key=err.key, file=source, option=option if into_list else None
+            ) from None
     model = data.get("model")
     known = models.names()
     if not isinstance(model, str) or model not in known:
@@ -267,6 +271,9 @@ def bundled_case(model: str, scenario: str, overrides: Overrides | None = None) 
     return case_from_mapping(data, None, overrides)
 
 
+_INTO_LIST = "holds no keys to set (it is a list: set the whole list)"
+
+
 def _set_path(data: dict, parts: list[str], value: object) -> None:
     head, *rest = parts
     if not rest:
@@ -275,9 +282,10 @@ def _set_path(data: dict, parts: list[str], value: object) -> None:
     child = data.get(head)
     if child is None:
         child = {}
+    elif isinstance(child, list):
+        raise Invalid(head, _INTO_LIST)
     elif not isinstance(child, Mapping):
-        what = "a list: set the whole list" if isinstance(child, list) else describe(child)
-        raise Invalid(head, f"holds no keys to set (it is {what})")
+        raise Invalid(head, f"must be a mapping, got {describe(child)}")
     child = dict(child)
     data[head] = child
     try:

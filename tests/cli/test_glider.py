@@ -257,3 +257,12 @@ def test_run_names_the_file_and_the_option_that_set_a_bad_expect_path(cli, tmp_p
     result = cli("run", "g.yaml", "--set", "expect.nosuch=1")
     assert result.exit_code == 2, result.output
     assert "g.yaml, option --set expect.nosuch: `expect.nosuch` names no result;" in result.stdout
+
+
+def test_a_set_into_a_value_of_the_file_that_is_no_mapping_names_the_file_and_the_option(cli, tmp_path):
+    (tmp_path / "p.yaml").write_text("model: glider\nparameters: 5\n")
+    result = cli("glider", "--config", "p.yaml", "--set", "parameters.cl=1", "--out", "bad")
+    assert result.exit_code == 2, result.output
+    assert result.stderr == (
+        "Error: p.yaml: `parameters` must be a mapping, got 5 (needed for option --set parameters.cl).\n"
+    )
