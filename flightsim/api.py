@@ -316,7 +316,7 @@ def run(
 
     if progress is not None and not callable(progress):
         raise TypeError(f"`progress` is a function of the share done, progress(fraction); got {progress!r}")
-    case = studies.check_expect(load(case))
+    case = studies.check_expect(load(case), file=str(case) if isinstance(case, str | os.PathLike) else None)
     if scheduler is None and workers is None:
         return Result(studies.judge(case, studies.study(case, progress)))
     from flightsim.integrate import distributed

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import doctest
 import json
+import re
 from fractions import Fraction
 
 import numpy as np
@@ -244,10 +245,14 @@ def test_the_bundled_scenarios_are_the_commands(cli):
     assert flightsim.glider(sweep_cl=(0.8, 1.0, 0.1)).case.name == "glider_cl_sweep"
 
 
-def test_run_refuses_an_expect_path_no_result_will_have_before_it_runs(monkeypatch):
+def test_run_refuses_an_expect_path_no_result_will_have_before_it_runs(monkeypatch, tmp_path):
     from flightsim import studies
 
     monkeypatch.setattr(studies, "study", lambda case, progress=None: pytest.fail("the case ran"))
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("model: glider\nexpect: {x_touchdwn_ft: 1}\n")
+    with pytest.raises(flightsim.CaseError, match=rf"^{re.escape(str(typo))}: `expect\.x_touchdwn_ft` names"):
+        flightsim.run(typo)
     with pytest.raises(flightsim.CaseError, match=r"`expect\.x_touchdwn_ft` names no result; did you mean"):
         flightsim.run({"model": "glider", "expect": {"x_touchdwn_ft": 1}})
     with pytest.raises(

@@ -52,11 +52,11 @@ class Study:
     failures: list[str] = field(default_factory=list)
 
 
-def check_expect(case, overrides=None):
+def check_expect(case, overrides=None, file=None):
     """``case``, once its ``expect:`` paths are known to be among the results its run will have
     (:func:`flightsim.cases.expect.check_paths`): a typo is refused before anything runs, naming
     the option of ``overrides`` (dotted keys, as :func:`flightsim.cases.load_case` takes them)
-    that set the path, if one did.
+    that set the path, if one did, else the case's ``file``, if given.
 
     Raises
     ------
@@ -67,10 +67,12 @@ def check_expect(case, overrides=None):
     from flightsim.cases.expect import check_paths
     from flightsim.studies.paths import result_paths
 
+    if not case.expect.checks:
+        return case  # no need of the paths (the b727's take its modes)
     try:
         check_paths(case.expect, result_paths(case))
     except CaseError as err:
-        raise err.located(option=set_by(err.key or "", overrides)) from None
+        raise err.located(file=file, option=set_by(err.key or "", overrides)) from None
     return case
 
 
