@@ -68,7 +68,7 @@ def check_expect(case, overrides=None, file=None):
     from flightsim.studies.paths import result_paths
 
     if not case.expect.checks:
-        return case  # no need of the paths (the b727's take its modes)
+        return case  # no need of the paths (a model's may take some working out)
     try:
         check_paths(case.expect, result_paths(case))
     except CaseError as err:
