@@ -285,8 +285,9 @@ def lane_start(c, case, settings, S, Z, V, G, Pl, scratch, out):
     (a case that fails at its start or has nothing to fly ends at once, into ``out``)."""
     y0, p, t0, ends, rtol, atol, max_step, budget = settings
     n, m = y0.shape[1], G.shape[1]
-    y, f, work, y_new, g = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4, :m]
-    k1 = scratch[5]
+    # The rows are as long as the longer of the state and the events: each vector takes its own.
+    y, f, work, y_new, g = scratch[0, :n], scratch[1, :n], scratch[2, :n], scratch[3, :n], scratch[4, :m]
+    k1 = scratch[5, :n]
     y[:] = y0[case]
     t_bound = ends[case]
     rhs(t0, y, p[case], f)

@@ -26,6 +26,7 @@ GLIDER = "flightsim.models.glider.kernel"
 B727 = "flightsim.models.b727.kernel"
 OSCILLATOR = "tests.integrate.kernel_models"
 BLOWUP = "tests.integrate.kernel_blowup"
+DECAY = "tests.integrate.kernel_decay"
 FIELDS = ("status", "code", "t_end", "final", "nfev", "n_steps")
 
 
@@ -131,6 +132,23 @@ def test_oscillator_cases_with_many_events_a_run_are_the_scalar_kernels():
     assert hits.shape[0] > 10 * n and set(results["status"]) == {0, 1}
 
 
+def test_a_model_with_more_events_than_states_is_the_scalar_kernels():
+    """The lanes' work rows are as long as the longer of the state and the events: a case's
+    vectors took whole rows, so one state and two events gave another first step (a final state
+    off in the 10th digit) and, for a case whose end is its start, a failed assignment."""
+    rng = np.random.default_rng(6)
+    n = 41
+    p = np.stack([rng.uniform(0.1, 3.0, n), rng.uniform(0.5, 8.0, n)], axis=1)  # k, t_mark
+    ends = np.full(n, 10.0)
+    ends[[0, 17]] = 0.0  # nothing to fly
+    results, hits = assert_lanes_are_the_scalar_kernel(
+        DECAY, np.ones((n, 1)), p, ends, [0.0, 0.0], [False, False], rtol=1e-9, atol=1e-12
+    )
+    assert hits.shape[0] == 2 * (n - 2) and np.all(results["status"] == 0)
+    expected = np.exp(-p[:, 0] * ends)
+    np.testing.assert_allclose(results["final"][:, 0], expected, rtol=1e-7, atol=1e-10)
+
+
 def test_failing_cases_fail_as_in_the_scalar_kernel():
     # y' = c y^2 blows up at t = 1 / (c y0); some budgets run out; some starts are not finite.
     rng = np.random.default_rng(4)
@@ -165,8 +183,9 @@ def test_the_batch_front_door_gives_the_same_outcomes_with_and_without_lanes(mon
 
 
 def test_a_numba_that_cannot_build_the_lanes_runs_the_one_case_loop(monkeypatch):
-    """The lanes build on numba's internals (`_lane_arrays`); without them, or should the lanes
-    not compile, the kernel is the one-case loop, with the same results, not an error."""
+    """The lanes build on numba's internals (`_lane_arrays`); without them, should the lanes not
+    compile, or with Intel's SVML (whose vector pow and sin round otherwise), the kernel is the
+    one-case loop, with the same results, not an error."""
     cl = np.linspace(0.3, 1.8, 20)
     y0, p = glider_cases(cl)
     args = (y0, p, 0.0, np.full(cl.size, 3600.0), 1e-8, 1e-8, np.inf, np.array([1.0, -1.0]))
@@ -186,6 +205,16 @@ def test_a_numba_that_cannot_build_the_lanes_runs_the_one_case_loop(monkeypatch)
         compiled.kernel.cache_clear()  # the other tests' kernel, lanes and all
     for ours, theirs in zip(got[:6], expected[:6], strict=True):
         assert np.array_equal(ours, theirs, equal_nan=True)
+
+    monkeypatch.undo()
+    monkeypatch.setattr(numba.config, "USING_SVML", True)  # the lanes' pow could become SVML's
+    compiled.kernel.cache_clear()
+    try:
+        kernel = compiled.kernel(GLIDER)
+        assert kernel.lanes is kernel.cases
+    finally:
+        monkeypatch.undo()
+        compiled.kernel.cache_clear()
 
     def broken(*args):
         raise numba.core.errors.TypingError("a lane the compiler refuses")
