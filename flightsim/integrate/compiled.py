@@ -134,6 +134,10 @@ def _compiled(numba, model, tag: str) -> types.SimpleNamespace:
         sources = (_kernel, _lanes)
     except (ImportError, AttributeError):  # a numba without the internals the lanes build on
         sources = (_kernel,)
+    if getattr(numba.config, "USING_SVML", False):
+        # Intel's vector maths library: LLVM could take the lanes' pow (and a model's sin) into
+        # its vector functions, which do not round as the C library's scalar ones do.
+        sources = (_kernel,)
     # Calls between compiled functions cost (reference counts): the small ones are inlined, and
     # the step loop is compiled without numba's reference counting (_nrt=False, numba's option
     # for code that allocates nothing: an array it holds is counted by its caller).
