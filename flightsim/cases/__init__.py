@@ -191,7 +191,7 @@ def case_from_mapping(data: object, source: str | None, overrides: Overrides | N
         try:
             _set_path(data, key.split("."), value)
         except Invalid as err:  # a list is the option's mistake; another value, the file's
-            into_list = err.message.endswith(_INTO_LIST)
+            into_list = err.text == _INTO_LIST
             needed = "" if into_list or not option else f" (needed for option {option})"
             raise CaseError(
                 f"{err.message}{needed}", key=err.key, file=source, option=option if into_list else None

@@ -299,14 +299,13 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
             return _rk45(rhs, y0, params, settings, events, t0, stops, ends, progress)
     out = Outcomes(n_states, n, events)
     limit = getattr(settings, "max_wall_time_s", MAX_WALL_TIME_S)
-    late = too_long(limit) + "."  # how a case that overran its chunk's limit ends its message
     overrun = False
     size = -(-n // -(-n // CHUNK_CASES))  # n over the fewest chunks of at most CHUNK_CASES, rounded up
     for start in range(0, n, size):
         cases = np.arange(start, min(start + size, n))
         if overrun:
             out.status[cases], out.t_end[cases], out.final[:, cases] = -1, np.nan, np.nan
-            why = f"not run: an earlier chunk of its batch {late}"
+            why = f"not run: an earlier chunk of its batch {too_long(limit)}."
             out.messages[start : start + cases.size] = [why] * cases.size
             continue
         told = None
@@ -327,7 +326,7 @@ def _rk45_chunked(rhs, y0, params, settings, events, t0, stops, ends, progress) 
         out.status[cases], out.t_end[cases], out.final[:, cases] = part.status, part.t_end, part.final
         out.nfev[cases], out.n_steps[cases] = part.nfev, part.n_steps
         out.messages[start : start + cases.size] = part.messages
-        overrun = any(m is not None and m.endswith(late) for m in part.messages)
+        overrun = part.overran
         for name, hits in part.hits.items():
             out.hits[name].extend((start + i, t, y) for i, t, y in hits)
     return out
@@ -346,10 +345,8 @@ def _guard(batch: Batch, deadline: float, limit: float) -> None:
     if huge.any():
         batch._fail(np.flatnonzero(huge), f"the state or its derivative grew beyond {LARGE:.0e} (overflow)")
     if late.any():
-        batch._fail(
-            np.flatnonzero(late & ~huge),
-            too_long(limit),
-        )
+        batch.overran = bool((late & ~huge).any())
+        batch._fail(np.flatnonzero(late & ~huge), too_long(limit))
     if huge.any() or late.any():
         batch._retire(huge | late)
 

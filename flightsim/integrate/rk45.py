@@ -173,7 +173,8 @@ class Batch(Outcomes):
     rejected once: scipy then forbids growth), ``g`` (event functions at ``t``), ``stop`` (the
     column of ``stops`` holding the case's next switching time or its end), and ``evaluations``
     and ``steps``, each case's counts so far (copied to ``nfev`` and ``n_steps`` as it leaves).
-    ``attempts`` counts the calls of :meth:`step`: no case has taken more steps.
+    ``attempts`` counts the calls of :meth:`step`: no case has taken more steps. ``overran``
+    says whether the wall-clock limit stopped cases (:func:`flightsim.integrate.batch._guard`).
     """
 
     def __init__(self, rhs, params, events, settings, stops, ends):
@@ -189,6 +190,7 @@ class Batch(Outcomes):
         self.left[:, -1] = False
         self.rtol, self.atol = settings.rtol, settings.atol
         self.max_step = settings.max_step or math.inf
+        self.overran = False
 
     # -- right-hand side, limited to a subset ``j`` of the active cases ---------------------
     def _fun(self, j: np.ndarray | None = None) -> Callable:
